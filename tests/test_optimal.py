@@ -11,7 +11,7 @@ from skatesim.optimal import transcription as tr
 
 P = ThreeMassParams(mass=66.0)
 # Coarse but converging: 3 harmonics, 20 RK4 steps per stroke, every step a shooting node.
-COARSE = OptimalSettings(n_harmonics=3, n_steps=20, n_check=60, resim_pairs=2)
+COARSE = OptimalSettings(n_harmonics=3, n_steps=20, n_check=120, resim_pairs=2)
 
 
 def test_batched_integrator_equals_simulate():
@@ -79,10 +79,14 @@ def test_ipopt_converges_feasible_and_resimulates(opt):
     # (1.4 W here, 0 at 30 steps): discretisation, bounded at 1 %.
     assert v["power_avg_W"] < 1e-2 * 300.0
     assert v["power_max_W"] < 1.0
+    assert v["balance_N"] < 1.0
+    # The recovery leg's net work is the table's trapezoid here, Simpson on the RK4 stages in the
+    # NLP: 0.12 J apart at 20 steps, against ~1e2 J of work per stroke.
+    assert v["touchdown_work_J"] < 1e-3 and v["recovery_work_J"] < 0.5
     assert v["periodicity_velocity_m_s"] < 1e-5
     # On the optimiser's own grid the re-simulation is the constrained model itself.
     g = s["violations_on_optimiser_grid"]
-    assert g["power_max_W"] < 1e-3 and g["power_avg_W"] < 1e-3
+    assert g["power_max_W"] < 1e-3 and g["power_avg_W"] < 1e-3 and g["balance_N"] < 1e-3
     assert g["periodicity_velocity_m_s"] < 1e-9
 
 
@@ -114,3 +118,76 @@ def test_cli_optimize_rejects_a_bad_power(tmp_path, capsys):
     assert main(["optimize", "--power-avg", "-5", "--out", str(tmp_path / "o")]) == 2
     assert "--power-avg" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()
+
+
+def test_push_and_lean_outputs_match_the_results_table():
+    """The derived F_push, w_push and d_com equal an independent rebuild from simulate's table.
+
+    The table rebuild (run._push_from_table) uses Newton's second law on the
+    skate (m_s a_s = F_leg + F_ice + F_air) and the positions; the push
+    velocity must also equal the blade-frame kinematics v' - u psi'.
+    """
+    from skatesim.optimal.run import _push_from_table
+    pat, v0 = pattern_from_virtual(P)
+    pat = pat.with_harmonics(4)
+    t = tr.stroke_grid(pat, 60)
+    res = simulate(pat.inputs(t, [0, 0, *v0]), P, initial="given")
+    df = res.to_pandas()
+    F_tab, w_tab, d_tab = _push_from_table(df, "l", P)
+    r = tr.integrate_batch(P, pat.u[None], pat.v[None], pat.steer[None], np.array([pat.period]),
+                           v0[None, None, :], 60, 1)
+    inner = slice(1, -1)   # the first and last samples sit on the switch's velocity jump
+    assert np.max(np.abs(r["F_push"][0] - F_tab)[inner]) < 1e-6 * np.max(np.abs(F_tab))
+    assert np.max(np.abs(r["w_push"][0] - w_tab)[inner]) < 1e-9
+    assert np.max(np.abs(r["d_com"][0] - d_tab)) < 1e-12
+    e0, e1 = pat.evaluate(t), pat.evaluate(t, 1)
+    assert np.max(np.abs(w_tab - (e1["v"] - e0["u"] * e1["steer"]))[inner]) < 1e-9
+    # The push is the part of the leg power done across the blade: the rest (along the blade)
+    # is small compared with it.
+    P_leg = df["leg_power_l"].to_numpy()
+    assert np.mean(np.abs(P_leg - F_tab * w_tab)[inner]) < 0.2 * np.mean(np.abs(P_leg)[inner])
+
+
+def test_positive_work_bounds_the_net_work_and_matches_a_fine_quadrature():
+    pat, v0 = pattern_from_virtual(P)
+    pat = pat.with_harmonics(4)
+    n = 60
+    r = tr.integrate_batch(P, pat.u[None], pat.v[None], pat.steer[None], np.array([pat.period]),
+                           v0[None, None, :], n, 1)
+    W_net, W_pos = r["work"][:2, 0].sum(axis=1), r["work_positive"][:, 0].sum(axis=1)
+    assert np.all(W_pos >= W_net - 1e-9)
+    t = np.linspace(0.0, pat.period / 2, 4 * n + 1)
+    df = simulate(pat.inputs(t, [0, 0, *v0]), P, initial="given").to_pandas()
+    for i, side in enumerate("lr"):
+        fine = np.trapezoid(np.maximum(df[f"leg_power_{side}"].to_numpy(), 0.0), t)
+        # softplus over-counts by at most SOFTPLUS_POWER ln 2 W where P crosses 0; quadrature error on top.
+        assert fine - 0.5 <= W_pos[i] <= fine + tr.SOFTPLUS_POWER * np.log(2) * pat.period / 2 + 0.5
+
+
+def test_near_optimal_range_holds_the_optimum_and_is_feasible(opt):
+    no = opt["summary"]["near_optimal"]
+    s = opt["summary"]
+    assert no["stroke_time_min"] <= s["stroke_time"] + 1e-9 <= no["stroke_time_max"] + 2e-9
+    for k in ("min", "max"):
+        assert no[f"stroke_time_{k}_status"] in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+    lo, hi = COARSE.period_bounds
+    assert lo / 2 - 1e-9 <= no["stroke_time_min"] <= no["stroke_time_max"] <= hi / 2 + 1e-9
+    assert no["speed_threshold"] == pytest.approx(0.99 * s["speed_optimal"])
+
+
+def test_speed_never_exceeds_the_drag_limit(opt):
+    """Energy balance: no periodic technique beats k1 v^3 + mu m g v = P (speed fluctuations only lose)."""
+    from skatesim.optimal import drag_limited_speed
+    for row in opt["sweep"]:
+        assert row["speed_optimal"] <= drag_limited_speed(P, row["power_positive"]) * (1 + 1e-6)
+    v = drag_limited_speed(P, 300.0)
+    assert P.k1 * v**3 + P.mu * P.mass * P.g * v == pytest.approx(300.0)
+
+
+def test_fixed_initial_guess_gives_a_deterministic_optimum():
+    pytest.importorskip("casadi")
+    s = OptimalSettings(n_harmonics=3, n_steps=20, n_check=60, near_optimal=0.0)
+    prob = _problem(s, power=300.0)
+    a, b = tr.solve(prob), tr.solve(prob)
+    assert np.array_equal(a.z, b.z)
+    assert a.speed == b.speed

@@ -140,7 +140,14 @@ def build_parser() -> argparse.ArgumentParser:
     o.add_argument("--power-avg", type=float, required=True, metavar="W", help="aerobic (average) power, W")
     o.add_argument("--sweep", metavar="power-avg=LO:HI:STEP", help="also sweep the average power, e.g. "
                                                                    "power-avg=250:450:25")
-    o.add_argument("--height", type=float, metavar="M", help="skater height, m (scales the leg reach; default 1.80)")
+    o.add_argument("--height", type=float, metavar="M", help="skater height, m (scales the leg reach and the "
+                                                             "centre-of-mass height; default 1.80)")
+    o.add_argument("--limit", action="append", metavar="NAME=VALUE", dest="limit",
+                   help="override a limit: leg_max (m), leg_min (m), v_min (m), steer_rate_max (rad/s), "
+                        "com_height (m), f0 (N), vmax (m/s), curvature (-)")
+    o.add_argument("--near-optimal", type=float, default=0.01, metavar="FRACTION",
+                   help="speed fraction defining near-optimal techniques for the stroke-time range "
+                        "(default 0.01; 0 skips the two extra solves per power)")
     o.add_argument("--out", type=Path, default=Path("out-optimize"), help="output folder (default ./out-optimize)")
     o.add_argument("--fill-gaps", type=float, metavar="SECONDS", help=argparse.SUPPRESS)
 
@@ -417,20 +424,20 @@ def _cmd_convert(args) -> int:
 
 def _cmd_optimize(args) -> int:
     from .io.native import read_trial
-    from .optimal import run_optimize
+    from .optimal import OptimalSettings, format_optimize, run_optimize
 
     if args.power_avg <= 0:
         raise ParameterError(f"--power-avg must be a positive number of watts, got {args.power_avg:g}")
+    if not 0 <= args.near_optimal < 0.5:
+        raise ParameterError(f"--near-optimal is a speed fraction between 0 and 0.5, got {args.near_optimal:g}")
+    limits = {k.replace("-", "_"): v for k, v in _parse_set(args.limit).items()}
     path = _trial_paths(args)[0]
     trial = read_trial(path, fill_gaps=args.fill_gaps)
+    settings = OptimalSettings(near_optimal=args.near_optimal)
     out = run_optimize(trial, model=args.model, power_avg=args.power_avg, sweep=args.sweep, out_dir=args.out,
-                       overrides=_parse_set(args.set_), height=args.height)
-    s = out["summary"]
-    print(f"optimal technique for {trial.name!r} at {args.power_avg:g} W: mean speed "
-          f"{s['speed_initial']:.3f} m/s (initial pattern) -> {s['speed_optimal']:.3f} m/s (optimum), "
-          f"{s['speed_resimulated']:.3f} m/s re-simulated")
-    for name, v in (s.get("violations") or {}).items():
-        print(f"  largest violation of {name}: {v:.3g}")
+                       overrides=_parse_set(args.set_), height=args.height, limits=limits, settings=settings,
+                       show_progress=True)
+    print(format_optimize(out["summary"], trial.name))
     print(f"wrote {args.out}/results.csv, summary.json and report.html")
     return 0
 

@@ -56,6 +56,9 @@ OUTPUTS = (
     "lam",                   # constraint multiplier, N (force +lam*G on the active skate)
     "P_leg_L", "P_leg_R",    # leg power F_leg . (xdot_skate - xdot_body), W
     "P_air", "P_ice",        # power of air drag and of ice friction (<= 0), W
+    "F_push",                # active leg's force on its skate along G (outward across the blade), N
+    "w_push",                # active skate's velocity relative to the body along G, m/s
+    "d_com",                 # distance of the active skate outside the skater's centre of mass along G, m
 )
 
 
@@ -191,18 +194,28 @@ def derive(side: str, layout: str = "three-mass") -> dict:
     xdd = J * qdd + h
     # Force of each leg on its skate: m_s xdd_s = f_s + (constraint) + F_leg.
     constraint = G * sol[lam]
-    P_leg = []
+    P_leg, F_legs, rels = [], {}, {}
     for kk in (2, 4):
-        F_leg = sp.Matrix([
+        F_legs[kk] = sp.Matrix([
             masses[kk] * xdd[kk] - f[kk] - constraint[kk],
             masses[kk + 1] * xdd[kk + 1] - f[kk + 1] - constraint[kk + 1],
         ])
-        rel = sp.Matrix([xdot[kk] - xdot[0], xdot[kk + 1] - xdot[1]])
-        P_leg.append((F_leg.T * rel)[0])
+        rels[kk] = sp.Matrix([xdot[kk] - xdot[0], xdot[kk + 1] - xdot[1]])
+        P_leg.append((F_legs[kk].T * rels[kk])[0])
     P_air = sum((f[i] - f_ice[i]) * xdot[i] for i in range(6))
     P_ice = f_ice[k] * xdot[k] + f_ice[k + 1] * xdot[k + 1]
+    # The push of the active leg: its force on the skate and the skate's velocity relative
+    # to the body, both along the blade's outward normal G. Their product is the part of
+    # the leg power done across the blade (eq. 29 with the skate's inertia and the steer's
+    # contribution to the relative velocity included), which the force-velocity limit acts on.
+    G_s = sp.Matrix([G[k], G[k + 1]])
+    F_push = (F_legs[k].T * G_s)[0]
+    w_push = (rels[k].T * G_s)[0]
+    # How far the skater's centre of mass lies inside the blade line (the lean's lever arm).
+    com = sp.Matrix([sum(masses[i] * T[i] for i in (0, 2, 4)), sum(masses[i] * T[i] for i in (1, 3, 5))]) / m
+    d_com = ((sp.Matrix([T[k], T[k + 1]]) - com).T * G_s)[0]
 
-    outputs = [sol[axB], sol[ayB], sol[lam], P_leg[0], P_leg[1], P_air, P_ice]
+    outputs = [sol[axB], sol[ayB], sol[lam], P_leg[0], P_leg[1], P_air, P_ice, F_push, w_push, d_com]
     return {
         "symbols": s,
         "outputs": outputs,

@@ -9,10 +9,10 @@ by the SciPy SLSQP fallback. See ``docs/optimal.md``.
 """
 
 from .problem import FourierPattern, OptimalLimits, OptimalProblem, OptimalSettings, default_limits
-from .run import (check_constraints, parse_sweep, power_sweep, resimulate, run_optimize, technique_metrics,
-                  write_optimize)
+from .run import (check_constraints, drag_limited_speed, format_optimize, parse_sweep, power_sweep, resimulate,
+                  run_optimize, technique_metrics, write_optimize)
 from .transcription import evaluate, solve
 
 __all__ = ["FourierPattern", "OptimalLimits", "OptimalProblem", "OptimalSettings", "default_limits",
            "check_constraints", "parse_sweep", "technique_metrics", "power_sweep", "resimulate", "run_optimize",
-           "write_optimize", "evaluate", "solve"]
+           "write_optimize", "evaluate", "solve", "format_optimize", "drag_limited_speed"]

@@ -38,14 +38,15 @@ import numpy as np
 from ..errors import SkatesimError
 from ..models import three_mass_equations as eqs
 from ..models.three_mass_2d import _param_tuple
-from .transcription import CSCALE, SOFTPLUS_WIDTH, Layout, SolveResult, _basis, evaluate
+from .transcription import (CSCALE, MID_OUTPUTS, NODE_OUTPUTS, SOFTPLUS_POWER, SOFTPLUS_WIDTH, SOFTPLUS_WORK,
+                            Layout, SolveResult, _basis, dynamic_groups, evaluate, positive_work)
 
 try:  # optional dependency: the SLSQP path works without it
     import casadi as ca
 except ImportError:  # pragma: no cover - exercised only without casadi
     ca = None
 
-__all__ = ["available", "casadi_functions", "build_nlp", "solve_ipopt"]
+__all__ = ["available", "casadi_functions", "build_nlp", "solve_ipopt", "near_optimal_range"]
 
 
 def available() -> bool:
@@ -131,12 +132,6 @@ def _softplus(x, eps=SOFTPLUS_WIDTH):
     return ca.fmax(x, 0) + eps * ca.log1p(ca.exp(-ca.fabs(x) / eps))
 
 
-def _fv_force(v, fv):
-    if fv.relation == "linear":
-        return fv.f0 * (1.0 - v / fv.vmax)
-    return fv.a * (fv.vmax - v) / (v + fv.b)
-
-
 def build_nlp(problem, layout: Layout) -> dict:
     """Symbolic NLP: ``z`` (scaled), parameter ``power_avg`` (W), objective and constraints.
 
@@ -178,10 +173,9 @@ def build_nlp(problem, layout: Layout) -> dict:
     def f(xx, yy, vx, vy, pr):
         return rhs(ca.vertcat(xx, yy, vx, vy, *pr, *pt))
 
-    lam = [None] * (n_steps + 1)
-    lam_mid = [[None] * n_steps, [None] * n_steps]
-    P_l = [None] * (n_steps + 1)
-    dx_total, W = 0, [0, 0, 0, 0]
+    node = {name: [None] * (n_steps + 1) for name in NODE_OUTPUTS}
+    mid = {name: [[None] * n_steps, [None] * n_steps] for name in MID_OUTPUTS}
+    dx_total, W, Wpos = 0, [0, 0, 0, 0], [0, 0]
     defects = []
     v_end = None
     for k in range(K):
@@ -194,11 +188,15 @@ def build_nlp(problem, layout: Layout) -> dict:
         vx, vy = pv[0], pv[1]
         for j in range(j0, j0 + per):
             pa, pm, pb = pre(pre_n, j), pre(pre_m, j), pre(pre_n, j + 1)
-            xx, yy, vx, vy, dW, (k1, k2, k3, _) = eqs.rk4_step(f, xx, yy, vx, vy, h, (pa,), (pm,), (pb,))
-            lam[j], P_l[j] = k1[2], k1[3]
-            lam_mid[0][j], lam_mid[1][j] = k2[2], k3[2]
+            xx, yy, vx, vy, dW, ks = eqs.rk4_step(f, xx, yy, vx, vy, h, (pa,), (pm,), (pb,))
+            for name, i in NODE_OUTPUTS.items():
+                node[name][j] = ks[0][i]
+            for name, i in MID_OUTPUTS.items():
+                mid[name][0][j], mid[name][1][j] = ks[1][i], ks[2][i]
             for i in range(4):
                 W[i] = W[i] + dW[i]
+            dWp = positive_work(h, ks, lambda q: _softplus(q, SOFTPLUS_POWER))
+            Wpos = [Wpos[0] + dWp[0], Wpos[1] + dWp[1]]
             pv = proj_l(ca.vertcat(xx, yy, vx, vy, *pb, *pt))
             vx, vy = pv[0], pv[1]
         dx_total = dx_total + xx
@@ -207,15 +205,15 @@ def build_nlp(problem, layout: Layout) -> dict:
         else:
             v_end = (vx, vy)
             last = f(xx, yy, vx, vy, pre(pre_n, n_steps))
-            lam[n_steps], P_l[n_steps] = last[2], last[3]
+            for name, i in NODE_OUTPUTS.items():
+                node[name][n_steps] = last[i]
     # Switch to the right skate at T/2 and periodicity (mirrored start velocity).
     sw = proj_r(ca.vertcat(0, 0, v_end[0], v_end[1], *pre(pre_n, n_steps), *pt))
     defects += [sw[0] - V[0, 0], -sw[1] + V[0, 1]]
     ts = T / 2
     speed = dx_total / ts
-    F_T = -ca.vertcat(*lam)
+    F_T = -ca.vertcat(*node["lam"])
     vdot = ca.mtimes(ca.DM(_basis(phase, H, 1)), Cv) * (2 * np.pi / T)
-    vdot_mid = ca.mtimes(ca.DM(_basis(mids, H, 1)), Cv) * (2 * np.pi / T)
     P29 = F_T * vdot
     wtr = np.zeros(n_steps + 1)          # trapezoid weights on the phase grid
     dph = np.diff(phase)
@@ -223,29 +221,39 @@ def build_nlp(problem, layout: Layout) -> dict:
     wtr[1:] += dph / 2
     p_active = W[0] / ts
     p_eq29 = T * ca.dot(ca.DM(wtr), P29) / ts
-    p_total = (W[0] + W[1] + sw[3]) / ts
+    p_positive = (Wpos[0] + Wpos[1] + _softplus(sw[3], SOFTPLUS_WORK)) / ts
+    col = ca.vertcat
+
+    def stages(name, sign=1):
+        return (sign * col(*node[name]), sign * col(*mid[name][0]), sign * col(*mid[name][1]))
+
+    pg = dynamic_groups(lim, problem.params, p_active=p_active, p_eq29=p_eq29, p_positive=p_positive,
+                        F_push=stages("F_push"), w_push=stages("w_push"), F_T=stages("lam", -1),
+                        d_com=stages("d_com"), softplus=_softplus, switch_work=sw[3], swing_work=W[1])
     pc = np.arange(s.n_check) / s.n_check
     uu = ca.mtimes(ca.DM(_basis(pc, H, 0)), Cu)
     vv = ca.mtimes(ca.DM(_basis(pc, H, 0)), Cv)
     ext = ca.sqrt(uu**2 + vv**2)
     rate = ca.mtimes(ca.DM(_basis(pc, H, 1)), Cs) * (2 * np.pi / T)
     g_ineq = ca.vertcat(
-        (p_avg - ca.vertcat(p_active, p_eq29, p_total)) / CSCALE["power"],
+        # power_avg is the NLP parameter here (a sweep reuses the solver), lim.power_avg in NumPy.
+        (ca.vertcat(*pg["power_avg"]) - lim.power_avg + p_avg) / CSCALE["power"],
         # Force-velocity limit at the step nodes and at both midpoint stages (k2, k3).
-        (_fv_force(_softplus(vdot), lim.force_velocity) - F_T) / CSCALE["force"],
-        (_fv_force(_softplus(vdot_mid), lim.force_velocity) + ca.vertcat(*lam_mid[0])) / CSCALE["force"],
-        (_fv_force(_softplus(vdot_mid), lim.force_velocity) + ca.vertcat(*lam_mid[1])) / CSCALE["force"],
+        ca.vertcat(*pg["power_max"]) / CSCALE["force"],
         (lim.leg_max - ext) / CSCALE["leg"],
         (ext - lim.leg_min) / CSCALE["leg"],
         (vv - lim.v_min) / CSCALE["leg"],
         (lim.steer_rate_max - rate) / CSCALE["steer_rate"],
         (lim.steer_rate_max + rate) / CSCALE["steer_rate"],
+        ca.vertcat(*pg["balance"]) / CSCALE["force"],
+        ca.vertcat(*pg["propulsion"]) / CSCALE["work"],
     )
     g = ca.vertcat(ca.vertcat(*defects) / CSCALE["defect"], g_ineq)
     F = ca.Function("F", [z, p_avg], [ca.vertcat(-speed, g)])
     harm = np.concatenate([np.arange(1, n) + i * n for i in range(3)])   # all but the three c0
     f_obj = -speed + s.regularization * ca.sumsqr(z[harm.tolist()])
-    return {"z": z, "p": p_avg, "f": f_obj, "g": g, "n_eq": 2 * K, "F": F}
+    return {"z": z, "p": p_avg, "f": f_obj, "g": g, "n_eq": 2 * K, "F": F, "speed": speed, "period": T,
+            "regularization": f_obj + speed}
 
 
 def _bounds(problem, layout, fixed_period):
@@ -270,29 +278,100 @@ def _bounds(problem, layout, fixed_period):
 _SOLVERS: dict = {}
 
 
-def _solver(problem, layout):
+def _key(problem, layout):
     s = problem.settings
     lim = problem.limits
-    key = (repr(problem.params), lim.leg_max, lim.leg_min, lim.v_min, lim.steer_rate_max,
-           repr(lim.force_velocity.describe()), lim.force_velocity.f0, lim.force_velocity.vmax,
-           lim.force_velocity.curvature, lim.force_velocity.relation,
-           s.n_harmonics, s.n_steps, layout.K, s.n_check, s.ipopt_tol, s.ipopt_max_iter, s.regularization)
     # (bounds, e.g. settings.constant or a fixed period, are passed per call, not built in)
+    return (repr(problem.params), lim.leg_max, lim.leg_min, lim.v_min, lim.steer_rate_max, lim.com_height,
+            repr(lim.force_velocity.describe()), lim.force_velocity.f0, lim.force_velocity.vmax,
+            lim.force_velocity.curvature, lim.force_velocity.relation,
+            s.n_harmonics, s.n_steps, layout.K, s.n_check, s.ipopt_tol, s.ipopt_max_iter, s.regularization)
+
+
+def _solver(problem, layout):
+    key = _key(problem, layout)
     if key not in _SOLVERS:
         t0 = _time.perf_counter()
         nlp = build_nlp(problem, layout)
-        opts = {"print_time": False,
-                "ipopt": {"print_level": 0, "sb": "yes", "tol": s.ipopt_tol,
-                          "constr_viol_tol": 1e-9, "max_iter": s.ipopt_max_iter,
-                          # The objective and most constraints are O(1) after scaling;
-                          # IPOPT's own gradient-based scaling is then unnecessary.
-                          "nlp_scaling_method": "none"}}
         solver = ca.nlpsol("optimal", "ipopt", {"x": nlp["z"], "p": nlp["p"], "f": nlp["f"], "g": nlp["g"]},
-                           opts)
+                           _ipopt_options(problem.settings))
         if len(_SOLVERS) > 8:
             _SOLVERS.clear()
         _SOLVERS[key] = (solver, nlp, _time.perf_counter() - t0)
     return _SOLVERS[key]
+
+
+def _ipopt_options(s):
+    return {"print_time": False,
+            "ipopt": {"print_level": 0, "sb": "yes", "tol": s.ipopt_tol,
+                      "constr_viol_tol": 1e-9, "max_iter": s.ipopt_max_iter,
+                      # The objective and most constraints are O(1) after scaling;
+                      # IPOPT's own gradient-based scaling is then unnecessary.
+                      "nlp_scaling_method": "none"}}
+
+
+def _range_solver(problem, layout):
+    """IPOPT solver of ``min direction * T`` subject to the limits and ``speed >= speed_min``.
+
+    Parameters of the NLP: ``[power_avg (W), speed_min (m/s), direction (+1 or -1)]``.
+    """
+    key = ("range",) + _key(problem, layout)
+    if key not in _SOLVERS:
+        t0 = _time.perf_counter()
+        nlp = _solver(problem, layout)[1]
+        s_min, direction = ca.SX.sym("speed_min"), ca.SX.sym("direction")
+        f = direction * nlp["period"] + nlp["regularization"]
+        g = ca.vertcat(nlp["g"], nlp["speed"] - s_min)
+        solver = ca.nlpsol("near_optimal", "ipopt",
+                           {"x": nlp["z"], "p": ca.vertcat(nlp["p"], s_min, direction), "f": f, "g": g},
+                           _ipopt_options(problem.settings))
+        _SOLVERS[key] = (solver, nlp, _time.perf_counter() - t0)
+    return _SOLVERS[key]
+
+
+def near_optimal_range(problem, layout: Layout, z_opt, speed_opt: float, fraction: float) -> dict:
+    """Shortest and longest stroke time among techniques within ``fraction`` of the best speed.
+
+    Two IPOPT solves from the optimum ``z_opt``: minimise and maximise the
+    period subject to every limit and ``speed >= (1 - fraction) speed_opt``.
+    This is the spread of near-optimal techniques of Allinger and van den
+    Bogert (1997): the wider the range, the less the speed decides the
+    technique.
+
+    Returns
+    -------
+    dict
+        For ``"min"`` and ``"max"``: ``stroke_time`` (s), ``speed`` (m/s),
+        ``z`` (scaled vector), ``status``, ``feasible`` and ``at_bound``
+        (the stroke time sits on ``period_bounds``); ``seconds``.
+    """
+    _require()
+    t0 = _time.perf_counter()
+    solver = _range_solver(problem, layout)[0]
+    lo, hi = _bounds(problem, layout, None)
+    n_eq = 2 * layout.K
+    n_g = solver.size_out("g")[0]
+    lbg = np.zeros(n_g)
+    ubg = np.concatenate([np.zeros(n_eq), np.full(n_g - n_eq, np.inf)])
+    s_min = (1.0 - fraction) * speed_opt
+    out = {}
+    pb = problem.settings.period_bounds
+    for name, direction in (("min", 1.0), ("max", -1.0)):
+        sol = solver(x0=np.clip(z_opt, lo, hi), lbx=lo, ubx=hi, lbg=lbg, ubg=ubg,
+                     p=[problem.limits.power_avg, s_min, direction])
+        z = np.asarray(sol["x"]).ravel()
+        ev = evaluate(problem, z, layout)
+        viol = max(float(np.max(np.abs(ev.eq))), float(max(0.0, -np.min(ev.ineq))))
+        T = layout.unpack(z)[0].period
+        feasible = bool(viol <= 1e-6 and ev.speed >= s_min - 1e-6)
+        out[name] = {"stroke_time": T / 2, "speed": float(ev.speed), "z": z, "feasible": feasible,
+                     "status": solver.stats().get("return_status", "?"),
+                     "at_bound": bool(min(abs(T - pb[0]), abs(T - pb[1])) < 1e-6)}
+        if not feasible:   # keep the optimum's own stroke time: an honest (narrow) bound
+            out[name].update(stroke_time=layout.unpack(z_opt)[0].period / 2, speed=float(speed_opt),
+                             z=np.asarray(z_opt, float))
+    out["seconds"] = _time.perf_counter() - t0
+    return out
 
 
 def solve_ipopt(problem, layout: Layout, starts, *, fixed_period=None, feasibility_tol: float = 1e-6):

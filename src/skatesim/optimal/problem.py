@@ -35,6 +35,11 @@ LIMIT_DEFAULTS = {
                   "lateral extension; 0.78 m for a 1.80 m skater",
     },
     "height": {"value": 1.80, "unit": "m", "source": "assumption: skater height when not given"},
+    "com_height_per_height": {
+        "value": 0.40, "unit": "m per m of body height",
+        "source": "assumption: centre-of-mass height in the skating crouch (the markerless virtual "
+                  "skater's com_height); 0.72 m for a 1.80 m skater",
+    },
     "leg_min": {"value": 0.05, "unit": "m",
                 "source": "assumption: the skate stays at least 5 cm (horizontally) from the body point"},
     "v_min": {"value": 0.0, "unit": "m",
@@ -74,21 +79,27 @@ class OptimalLimits:
         Minimal outward extension ``v``, m.
     steer_rate_max : float
         Bound on ``|dpsi/dt|``, rad/s.
+    com_height : float
+        Height of the skater's centre of mass above the ice, m: the balance
+        limit ``|F_T| <= m g d_com / com_height`` (d_com: distance of the
+        centre of mass inside the active blade's line).
     force_velocity : ForceVelocity
-        Force-velocity relation of one leg: ``F_T dv/dt <= max_power_at(dv/dt)``
-        in every sample of the stroke (the limit is 0 W where ``dv/dt <= 0``
-        or ``>= vmax``).
+        Force-velocity relation of one leg, applied to its push across the
+        blade: ``F_push w_push <= max_power_at(w_push)`` in every sample of
+        the stroke, with ``w_push = v' - u psi'`` the skate's velocity away
+        from the body (eq. 29 with the steer's part of the extension rate).
     """
 
     power_avg: float
     leg_max: float
+    com_height: float
     force_velocity: ForceVelocity
     leg_min: float = LIMIT_DEFAULTS["leg_min"]["value"]
     v_min: float = LIMIT_DEFAULTS["v_min"]["value"]
     steer_rate_max: float = LIMIT_DEFAULTS["steer_rate_max"]["value"]
 
     def __post_init__(self) -> None:
-        for name in ("power_avg", "leg_max", "steer_rate_max"):
+        for name in ("power_avg", "leg_max", "steer_rate_max", "com_height"):
             value = getattr(self, name)
             try:
                 value = float(value)
@@ -115,6 +126,7 @@ class OptimalLimits:
             "leg_min": {"value": self.leg_min, "unit": "m"},
             "v_min": {"value": self.v_min, "unit": "m"},
             "steer_rate_max": {"value": self.steer_rate_max, "unit": "rad/s"},
+            "com_height": {"value": self.com_height, "unit": "m"},
             "force_velocity": {"value": fv.describe(), "f0": fv.f0, "vmax": fv.vmax,
                                "curvature": fv.curvature, "relation": fv.relation},
         }
@@ -141,7 +153,8 @@ def default_limits(params: ThreeMassParams, power_avg: float, *, height: float |
     if not (math.isfinite(h) and 1.0 <= h <= 2.5):
         raise ParameterError(f"height must be between 1.0 and 2.5 m, got {height!r}")
     fv_keys = {"f0", "vmax", "curvature", "relation"}
-    unknown = set(overrides) - fv_keys - {"leg_max", "leg_min", "v_min", "steer_rate_max", "force_velocity"}
+    unknown = set(overrides) - fv_keys - {"leg_max", "leg_min", "v_min", "steer_rate_max", "com_height",
+                                          "force_velocity"}
     if unknown:
         raise ParameterError(f"unknown limit(s) {', '.join(sorted(unknown))}")
     fv = overrides.pop("force_velocity", None)
@@ -152,7 +165,9 @@ def default_limits(params: ThreeMassParams, power_avg: float, *, height: float |
                            curvature=fv_over.get("curvature", LIMIT_DEFAULTS["curvature"]["value"]),
                            relation=fv_over.get("relation", "hill"))
     leg_max = overrides.pop("leg_max", LIMIT_DEFAULTS["leg_max_per_height"]["value"] * h)
-    return OptimalLimits(power_avg=power_avg, leg_max=leg_max, force_velocity=fv, **overrides)
+    com_height = overrides.pop("com_height", LIMIT_DEFAULTS["com_height_per_height"]["value"] * h)
+    return OptimalLimits(power_avg=power_avg, leg_max=leg_max, com_height=com_height, force_velocity=fv,
+                         **overrides)
 
 
 @dataclass(frozen=True)
@@ -211,6 +226,11 @@ class OptimalSettings:
         Stroke pairs integrated by the re-simulation check.
     resim_substeps : int
         Samples per optimisation step in the re-simulation (finer output).
+    near_optimal : float
+        Speed fraction that defines near-optimal techniques (default 0.01:
+        within 1 % of the best speed). After each optimum, two more IPOPT
+        solves find the shortest and the longest stroke time among them
+        (:func:`skatesim.optimal.nlp_casadi.near_optimal_range`). 0 skips it.
     """
 
     n_harmonics: int = 6
@@ -231,6 +251,7 @@ class OptimalSettings:
     seed: int = 0
     resim_pairs: int = 3
     resim_substeps: int = 2
+    near_optimal: float = 0.01
 
     def __post_init__(self) -> None:
         if self.n_intervals is None:
@@ -242,6 +263,8 @@ class OptimalSettings:
             raise ParameterError(f"constant must name u, v or steer, got {self.constant!r}")
         if not (self.regularization >= 0):
             raise ParameterError("regularization must be >= 0")
+        if not (0.0 <= self.near_optimal < 0.5):
+            raise ParameterError(f"near_optimal is a speed fraction in [0, 0.5), got {self.near_optimal!r}")
         if not (self.ipopt_tol > 0):
             raise ParameterError("ipopt_tol must be positive")
         for name in ("n_harmonics", "n_steps", "n_intervals", "n_check", "maxiter", "resim_pairs",

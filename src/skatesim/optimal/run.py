@@ -17,11 +17,11 @@ from ..models.three_mass_2d import ThreeMassInputs, ThreeMassParams, resolve_par
 from ..physiology import max_power_at
 from ..signals.fourier import PiecewiseSeries
 from .initial import pattern_from_trial, pattern_from_virtual, periodic_velocity
-from .problem import OptimalProblem, OptimalSettings, default_limits
+from .problem import LIMIT_DEFAULTS, OptimalProblem, OptimalSettings, default_limits
 from .transcription import Layout, solve
 
 __all__ = ["resimulate", "check_constraints", "run_optimize", "write_optimize", "power_sweep", "parse_sweep",
-           "technique_metrics"]
+           "technique_metrics", "format_optimize", "drag_limited_speed", "active_constraints", "near_optimal"]
 
 
 def _pair_inputs(pattern, time, velocity, n_pairs):
@@ -64,19 +64,55 @@ def resimulate(pattern, velocity, params, settings: OptimalSettings):
     return res, float((x[-1] - x[i0]) / (t[-1] - t[i0]))
 
 
-def check_constraints(df: pd.DataFrame, pattern, limits, *, skip_pairs: int = 0) -> dict:
+def _push_from_table(df, side, params):
+    """Push force and velocity of ``side``'s leg across its blade, from the results table alone.
+
+    The leg's force on the skate is the skate's mass times its acceleration
+    minus the ice force (lateral ``F_T`` medial, friction along the blade)
+    and the skate's share of the air drag (three-mass layout, seed 000
+    section 3.5); the push is its component along the blade's outward
+    normal. An independent recomputation of the NLP's ``F_push``/``w_push``.
+    """
+    m_s = params.alpha * params.mass / 2.0
+    psi = df[f"skate_{side}_steer"].to_numpy()
+    sign = 1.0 if side == "l" else -1.0
+    n_out = np.stack([-np.sin(psi), np.cos(psi)]) * sign          # outward normal of the blade
+    e_f = np.stack([np.cos(psi), np.sin(psi)])
+    v_s = np.stack([df[f"skate_{side}_vx"].to_numpy(), df[f"skate_{side}_vy"].to_numpy()])
+    a_s = np.stack([df[f"skate_{side}_ax"].to_numpy(), df[f"skate_{side}_ay"].to_numpy()])
+    F_ice = -df[f"skate_{side}_force_lateral"].to_numpy() * n_out + df[f"skate_{side}_force_friction"].to_numpy() * e_f
+    F_air = -(m_s / params.mass) * params.k1 * np.hypot(*v_s) * v_s
+    F_leg = m_s * a_s - F_ice - F_air
+    v_rel = v_s - np.stack([df["body_vx"].to_numpy(), df["body_vy"].to_numpy()])
+    com = ((1 - params.alpha) * np.stack([df["body_x"], df["body_y"]])
+           + params.alpha / 2 * (np.stack([df["skate_l_x"], df["skate_l_y"]]) + np.stack([df["skate_r_x"], df["skate_r_y"]])))
+    d_com = ((np.stack([df[f"skate_{side}_x"], df[f"skate_{side}_y"]]) - com) * n_out).sum(axis=0)
+    return (F_leg * n_out).sum(axis=0), (v_rel * n_out).sum(axis=0), d_com
+
+
+def check_constraints(df: pd.DataFrame, pattern, limits, params, *, switch_work: float = 0.0) -> dict:
     """Largest violation of every constraint, recomputed from a re-simulated results table.
 
     Forces, leg powers, positions and velocities come from the table
-    (``skate_*_force_lateral``, ``leg_power_*``, ``body_*``, ``active``,
-    ``u_* v_*``), not from the optimiser. The two *input rates* in the limits,
-    ``dv/dt`` and ``dpsi/dt``, are the analytic derivatives of the pattern the
-    simulation was driven with: numerical derivatives of the tabulated ``v``
-    on the optimiser's coarse grid were wrong by ~0.01 m/s, which at a
-    2 kN lateral force showed up as a spurious ~10 W force-velocity
-    "violation" (the unexplained 3.8 of the first version was this plus
-    the limit being imposed only at the RK4 nodes). ``input_mismatch_m``
-    checks that the table's extensions are the pattern's.
+    (``skate_*``, ``leg_power_*``, ``body_*``, ``active``, ``u_* v_*``), not
+    from the optimiser; the push force and velocity of the force-velocity
+    limit and the lean of the balance limit are rebuilt from them
+    (:func:`_push_from_table`). Only the steer rate is the pattern's analytic
+    derivative (the input the simulation was driven with); numerical
+    derivatives of tabulated inputs on the optimiser's coarse grid were off
+    by ~0.01 m/s, enough for spurious watts at kilonewton forces.
+    ``input_mismatch_m`` checks that the table's extensions are the pattern's.
+
+    Parameters
+    ----------
+    df : DataFrame
+        ``three_mass_2d`` results of whole strokes starting at a switch to the left skate.
+    pattern : FourierPattern
+    limits : OptimalLimits
+    params : ThreeMassParams
+    switch_work : float
+        Kinetic-energy change at one switch, J (``energy['switch_loss']`` per
+        switch); its positive part counts as work the legs must produce.
 
     Returns
     -------
@@ -96,8 +132,11 @@ def check_constraints(df: pd.DataFrame, pattern, limits, *, skip_pairs: int = 0)
     out["steer_rate_rad_s"] = float(max(0.0, np.abs(rate).max() - limits.steer_rate_max))
     out["input_mismatch_m"] = float(max(np.max(np.abs(df[f"v_{s}"].to_numpy() - pattern.series("v", shift[s])(t)))
                                         for s in "lr"))
-    worst_fv, worst_avg = 0.0, 0.0
+    push = {s: _push_from_table(df, s, params) for s in "lr"}
+    mg = params.mass * params.g
+    worst_fv, worst_avg, worst_bal = 0.0, 0.0, 0.0
     active = df["active"].astype(str).to_numpy()
+    P_pos = np.maximum(df["leg_power_l"].to_numpy(), 0.0) + np.maximum(df["leg_power_r"].to_numpy(), 0.0)
     k_strokes = int(round((t[-1] - t[0]) / (T / 2)))
     for k in range(k_strokes):
         side = "l" if k % 2 == 0 else "r"
@@ -105,16 +144,29 @@ def check_constraints(df: pd.DataFrame, pattern, limits, *, skip_pairs: int = 0)
         ts = t[sel]
         if ts.size < 3:
             continue
-        vdot = pattern.series("v", shift[side])(ts, 1)
-        F = df[f"skate_{side}_force_lateral"].to_numpy()[sel]
-        P = F * vdot
-        ext_ = vdot > 0
-        if ext_.any():
-            worst_fv = max(worst_fv, float(np.max((P - max_power_at(vdot, limits.force_velocity))[ext_])))
-        for P_ in (P, df[f"leg_power_{side}"].to_numpy()[sel]):
-            worst_avg = max(worst_avg, float(np.trapezoid(P_, ts) / (ts[-1] - ts[0])) - limits.power_avg)
+        F_push, w_push, d_com = (a[sel] for a in push[side])
+        moving = w_push > 0
+        if moving.any():
+            excess = F_push * w_push - max_power_at(w_push, limits.force_velocity)
+            worst_fv = max(worst_fv, float(np.max(excess[moving])))
+        F_T = df[f"skate_{side}_force_lateral"].to_numpy()[sel]
+        worst_bal = max(worst_bal, float(np.max(np.abs(F_T) - mg * d_com / limits.com_height)))
+        dur = ts[-1] - ts[0]
+        p_positive = (np.trapezoid(P_pos[sel], ts) + max(switch_work, 0.0)) / dur
+        p_active = np.trapezoid(df[f"leg_power_{side}"].to_numpy()[sel], ts) / dur
+        worst_avg = max(worst_avg, p_positive - limits.power_avg, p_active - limits.power_avg)
+    # Propulsion by the push only: no energy added at a touchdown, no net work of the recovery leg.
+    out["touchdown_work_J"] = max(0.0, float(switch_work))
+    worst_rec = 0.0
+    for k in range(k_strokes):
+        side, other = ("l", "r") if k % 2 == 0 else ("r", "l")
+        sel = (t >= k * T / 2 - 1e-9) & (t <= (k + 1) * T / 2 + 1e-9) & (active == side)
+        if sel.sum() >= 3:
+            worst_rec = max(worst_rec, float(np.trapezoid(df[f"leg_power_{other}"].to_numpy()[sel], t[sel])))
+    out["recovery_work_J"] = worst_rec
     out["power_max_W"] = max(0.0, worst_fv)
     out["power_avg_W"] = max(0.0, worst_avg)
+    out["balance_N"] = max(0.0, worst_bal)
     vx, vy, y = (df[c].to_numpy() for c in ("body_vx", "body_vy", "body_y"))
     # Compare the state a quarter period in (mid-stroke, away from the switches, where the
     # velocity jumps and a sample may sit on either side of the jump) with the same phase
@@ -127,6 +179,12 @@ def check_constraints(df: pd.DataFrame, pattern, limits, *, skip_pairs: int = 0)
                                                 np.max(np.abs(at["vy"][1:] - at["vy"][0]))))
     out["periodicity_lateral_m"] = float(np.max(np.abs(at["y"][1:] - at["y"][0])))
     return out
+
+
+def switch_work_per_switch(res) -> float:
+    """Kinetic-energy change of one switch of a re-simulation, J (the switches are equal at steady state)."""
+    n = max(len(res.strokes) - 1, 1)
+    return float(res.energy["switch_loss"] + res.energy["input_jump"]) / n
 
 
 def _params_and_initial(trial_or_params, model, overrides, settings, speed):
@@ -150,13 +208,60 @@ def _solve_one(params, pattern, v0, speed0, limits, settings, z0=None, fixed_per
     sol = solve(prob, z0=z0, fixed_period=fixed_period)
     res, speed_resim = resimulate(sol.pattern, sol.velocity, params, settings)
     df = res.to_pandas()
-    viol = check_constraints(df, sol.pattern, limits)
+    viol = check_constraints(df, sol.pattern, limits, params, switch_work=switch_work_per_switch(res))
     # The same check on the optimiser's own grid (substeps 1): there the re-simulation is the
     # very discrete model the NLP constrains, so any excess is a bug, not discretisation.
     grid = replace(settings, resim_substeps=1)
     res_g, _ = resimulate(sol.pattern, sol.velocity, params, grid)
-    viol_grid = check_constraints(res_g.to_pandas(), sol.pattern, limits)
-    return prob, sol, res, df, speed_resim, viol, viol_grid
+    viol_grid = check_constraints(res_g.to_pandas(), sol.pattern, limits, params,
+                                  switch_work=switch_work_per_switch(res_g))
+    spread = near_optimal(prob, sol)
+    return prob, sol, res, df, speed_resim, viol, viol_grid, spread
+
+
+def near_optimal(prob, sol) -> dict | None:
+    """Range of stroke times within ``settings.near_optimal`` of the best speed (IPOPT only).
+
+    Returns
+    -------
+    dict or None
+        ``fraction``, ``speed_threshold`` (m/s), ``stroke_time_min`` and
+        ``stroke_time_max`` (s), whether each sits on the period bounds, the
+        two extreme techniques' :func:`technique_metrics`, and ``seconds``.
+        None when switched off or without IPOPT.
+    """
+    s = prob.settings
+    if s.near_optimal <= 0 or s.solver != "ipopt":
+        return None
+    from .nlp_casadi import near_optimal_range
+    layout = Layout(s.n_harmonics, s.n_intervals)
+    r = near_optimal_range(prob, layout, sol.z, sol.speed, s.near_optimal)
+    out = {"fraction": s.near_optimal, "speed_threshold": (1 - s.near_optimal) * sol.speed,
+           "seconds": r["seconds"]}
+    for k in ("min", "max"):
+        out[f"stroke_time_{k}"] = r[k]["stroke_time"]
+        out[f"stroke_time_{k}_at_bound"] = r[k]["at_bound"]
+        out[f"stroke_time_{k}_status"] = r[k]["status"]
+        out[f"technique_{k}"] = technique_metrics(layout.unpack(r[k]["z"])[0])
+    return out
+
+
+def active_constraints(evaluation, tol: float = 1e-3) -> dict:
+    """Smallest slack of every constraint group at the optimum, and whether it is active.
+
+    ``tol`` is relative to the group's scale (:data:`transcription.CSCALE`);
+    slacks are in the group's unit (W, N, m, rad/s, J).
+    """
+    from .transcription import CSCALE
+    scale = {"power_avg": ("power", "W"), "power_max": ("force", "N"), "leg_max": ("leg", "m"),
+             "leg_min": ("leg", "m"), "v_min": ("leg", "m"), "steer_rate": ("steer_rate", "rad/s"),
+             "balance": ("force", "N"), "propulsion": ("work", "J")}
+    out = {}
+    for name, g in evaluation.groups.items():
+        key, unit = scale[name]
+        slack = float(np.min(g))
+        out[name] = {"min_slack": slack, "unit": unit, "active": bool(slack <= tol * CSCALE[key])}
+    return out
 
 
 def technique_metrics(pattern) -> dict:
@@ -182,19 +287,27 @@ def technique_metrics(pattern) -> dict:
             "steer_rate_end": float((ev["steer"][-1] - ev["steer"][tail][0]) / (t[-1] - t[tail][0]))}
 
 
-def _row(P, sol, sp_r, viol, viol_grid):
+def _row(P, sol, sp_r, viol, viol_grid, spread):
     row = {"power_avg": P, "speed_optimal": sol.speed, "speed_resimulated": sp_r,
            **technique_metrics(sol.pattern),
-           "power_total": float(sol.evaluation.detail["power_total"]),
+           "power_positive": float(sol.evaluation.detail["power_positive"]),
+           "power_net": float(sol.evaluation.detail["power_total"]),
            "converged": bool(sol.success), "iterations": int(sum(r["iterations"] for r in sol.starts)),
            "seconds": sol.seconds}
+    if spread is not None:
+        row.update({"near_speed_threshold": spread["speed_threshold"],
+                    "near_stroke_time_min": spread["stroke_time_min"],
+                    "near_stroke_time_max": spread["stroke_time_max"],
+                    "near_v_max_min": spread["technique_min"]["v_max"],
+                    "near_v_max_max": spread["technique_max"]["v_max"],
+                    "near_seconds": spread["seconds"]})
     # Every constraint separately, with its unit in the name (never a max over mixed units).
     row.update({f"viol_{k}": v for k, v in viol.items()})
     row.update({f"viol_grid_{k}": v for k, v in viol_grid.items()})
     return row
 
 
-def power_sweep(params, pattern, v0, speed0, powers, settings, limit_kw=None, height=None):
+def power_sweep(params, pattern, v0, speed0, powers, settings, limit_kw=None, height=None, show_progress=False):
     """Optimise for each average power, ascending, each warm-started from the previous optimum.
 
     The previous optimum satisfies every constraint of the next (higher)
@@ -209,13 +322,25 @@ def power_sweep(params, pattern, v0, speed0, powers, settings, limit_kw=None, he
         status and every re-simulated constraint violation (``viol_*``, units
         in the names).
     """
+    from ..progress import progress
     rows, z = [], None
-    for P in sorted(float(p) for p in powers):
+    for P in progress(sorted(float(p) for p in powers), label="power sweep", enabled=show_progress):
         lim = default_limits(params, P, height=height, **(limit_kw or {}))
-        prob, sol, res, df, sp_r, viol, viol_grid = _solve_one(params, pattern, v0, speed0, lim, settings, z0=z)
+        prob, sol, res, df, sp_r, viol, viol_grid, spread = _solve_one(params, pattern, v0, speed0, lim, settings,
+                                                                      z0=z)
         z = sol.z
-        rows.append(_row(P, sol, sp_r, viol, viol_grid))
+        rows.append(_row(P, sol, sp_r, viol, viol_grid, spread))
     return rows
+
+
+def drag_limited_speed(params, power: float) -> float:
+    """Speed at which air drag and ice friction take exactly ``power`` (W): ``k1 v^3 + mu m g v = P``, m/s.
+
+    The upper bound of any technique's mean speed at that mechanical power
+    when no energy is lost elsewhere (and speed fluctuations are neglected).
+    """
+    roots = np.roots([params.k1, 0.0, params.mu * params.mass * params.g, -float(power)])
+    return float(max(r.real for r in roots if abs(r.imag) < 1e-9))
 
 
 def parse_sweep(spec: str) -> tuple[str, list]:
@@ -242,7 +367,7 @@ def parse_sweep(spec: str) -> tuple[str, list]:
 
 def run_optimize(trial_or_params, *, model: str = "three-mass-2d", power_avg: float, sweep=None,
                  out_dir=None, settings: OptimalSettings | None = None, overrides=None, height=None,
-                 limits: dict | None = None, initial_speed: float = 8.6) -> dict:
+                 limits: dict | None = None, initial_speed: float = 8.6, show_progress: bool = False) -> dict:
     """Find the technique of maximal steady-state mean forward speed.
 
     Parameters
@@ -267,6 +392,8 @@ def run_optimize(trial_or_params, *, model: str = "three-mass-2d", power_avg: fl
         Skater height, m (scales the leg reach; default 1.80 m).
     limits : dict, optional
         Overrides of :func:`default_limits` (``leg_max``, ``f0``, ``vmax``, ...).
+    show_progress : bool
+        Progress bar on standard error for the power sweep.
 
     Returns
     -------
@@ -282,19 +409,26 @@ def run_optimize(trial_or_params, *, model: str = "three-mass-2d", power_avg: fl
     params, pat, v0, speed0, source = _params_and_initial(trial_or_params, model, overrides, settings,
                                                           initial_speed)
     lim = default_limits(params, power_avg, height=height, **(limits or {}))
-    prob, sol, res, df, speed_resim, viol, viol_grid = _solve_one(params, pat, v0, speed0, lim, settings)
+    prob, sol, res, df, speed_resim, viol, viol_grid, spread = _solve_one(params, pat, v0, speed0, lim, settings)
     init_res, _ = resimulate(pat, v0, params, settings)
     d = sol.evaluation.detail
-    sweep_rows = power_sweep(params, pat, v0, speed0, sweep, settings, limits, height) if sweep else []
+    sweep_rows = (power_sweep(params, pat, v0, speed0, sweep, settings, limits, height, show_progress)
+                  if sweep else [])
     summary = {
         "model": model, "initial_source": source,
         "params": {k: getattr(params, k) for k in ("mass", "alpha", "k1", "mu", "g")},
-        "limits": lim.describe(),
+        "limits": lim.describe(), "limit_sources": LIMIT_SOURCES,
+        "assumptions": ASSUMPTIONS,
         "settings": {k: (list(v) if isinstance(v, tuple) else v) for k, v in settings.__dict__.items()},
         "speed_initial": speed0, "speed_optimal": sol.speed, "speed_resimulated": speed_resim,
+        "speed_gain": sol.speed - speed0, "speed_gain_relative": (sol.speed - speed0) / speed0,
         "speed_resimulated_rel_error": abs(speed_resim - sol.speed) / sol.speed,
-        "power_avg": float(d["power_total"]), "power_avg_active_leg": float(d["power_active"]),
+        "speed_drag_limit": drag_limited_speed(params, float(d["power_positive"])),
+        "power_avg": float(d["power_positive"]), "power_avg_limit": float(power_avg),
+        "power_avg_net": float(d["power_total"]), "power_avg_active_leg": float(d["power_active"]),
         "power_avg_eq29": float(d["power_eq29_avg"]), "switch_work_per_stroke": float(d["switch_dT"]),
+        "active_constraints": active_constraints(sol.evaluation),
+        "near_optimal": ({k: v for k, v in spread.items()} if spread else None),
         "stroke_time": sol.pattern.period / 2, "period": sol.pattern.period,
         "violations": viol,
         "violations_on_optimiser_grid": viol_grid,
@@ -317,6 +451,53 @@ def run_optimize(trial_or_params, *, model: str = "three-mass-2d", power_avg: fl
     return out
 
 
+#: Where each limit's default comes from (printed with the value; see problem.LIMIT_DEFAULTS).
+LIMIT_SOURCES = {"leg_max": LIMIT_DEFAULTS["leg_max_per_height"]["source"],
+                 "com_height": LIMIT_DEFAULTS["com_height_per_height"]["source"],
+                 **{k: LIMIT_DEFAULTS[k]["source"] for k in ("leg_min", "v_min", "steer_rate_max")},
+                 "force_velocity": (f"f0: {LIMIT_DEFAULTS['f0_per_kg']['source']}; vmax: "
+                                    f"{LIMIT_DEFAULTS['vmax']['source']}"),
+                 "power_avg": "user (--power-avg)"}
+
+
+#: Modelling choices of the limits that carry no parameter (docs/optimal.md).
+ASSUMPTIONS = [
+    "aerobic power = positive mechanical work of both legs plus any positive work at the touchdown, "
+    "per stroke time (negative leg work is not given back)",
+    "force-velocity limit on the active leg's push across the blade: force on the skate along the blade's "
+    "outward normal against the skate's velocity away from the body (eq. 29 with skate inertia and steer)",
+    "balance: |lateral ice force| <= m g d_com / com_height (the ice force must not pass above the centre of mass)",
+    "propulsion by the push only: the touchdown adds no kinetic energy and the recovery leg does no net "
+    "work per stroke",
+]
+
+
+def format_optimize(s: dict, name: str = "") -> str:
+    """Plain-text summary of :func:`run_optimize`'s summary (limits with their sources included)."""
+    lines = [f"optimal technique{f' for {name!r}' if name else ''} at {s['power_avg_limit']:g} W "
+             f"(three-mass-2d, mass {s['params']['mass']:g} kg, k1 {s['params']['k1']:g} N s^2/m^2, "
+             f"mu {s['params']['mu']:g}):",
+             f"  mean speed {s['speed_initial']:.3f} m/s (initial pattern) -> {s['speed_optimal']:.3f} m/s "
+             f"(optimum, {100 * s['speed_gain_relative']:+.1f} %), {s['speed_resimulated']:.3f} m/s re-simulated; "
+             f"drag limit at this power {s['speed_drag_limit']:.3f} m/s",
+             f"  stroke time {s['stroke_time']:.3f} s; positive power {s['power_avg']:.1f} W "
+             f"(active leg net {s['power_avg_active_leg']:.1f} W)"]
+    if s.get("near_optimal"):
+        no = s["near_optimal"]
+        lines.append(f"  techniques within {100 * no['fraction']:g} % of the best speed: stroke time "
+                     f"{no['stroke_time_min']:.3f} to {no['stroke_time_max']:.3f} s")
+    lines.append("  limits used:")
+    for k, v in s["limits"].items():
+        lines.append(f"    {k} = {v['value']} {v['unit'] if 'unit' in v else ''}  [{s['limit_sources'].get(k, '')}]")
+    active = [k for k, v in s["active_constraints"].items() if v["active"]]
+    lines.append(f"  active constraints: {', '.join(active) if active else 'none'}")
+    for k, v in (s.get("violations") or {}).items():
+        lines.append(f"  largest re-simulated violation of {k}: {v:.3g}")
+    lines.append(f"  solver: {s['solver']['message']}, {s['solver']['seconds']:.1f} s "
+                 f"(+ {s['solver']['build_seconds']:.1f} s building the NLP)")
+    return "\n".join(lines)
+
+
 def write_optimize(result: dict, out_dir) -> None:
     """Write results.csv, summary.json, fig_*.png and report.html atomically."""
     from ..io.atomic import atomic_output_dir
@@ -330,11 +511,25 @@ def write_optimize(result: dict, out_dir) -> None:
             ("Forces and power", of.fig_forces_power(result["results"], result["initial"]),
              "lateral ice force and leg power of the active leg")]
     if result["sweep"]:
-        figs.append(("Power sweep", of.fig_sweep(result["sweep"]), "optimal speed and stroke time vs average power"))
+        figs.append(("Power sweep", of.fig_sweep(result["sweep"]),
+                     "speed against average power; band: stroke times of techniques within "
+                     f"{100 * s['settings']['near_optimal']:g} % of the best speed"))
     pngs = [(title, figure_png(fig), cap) for title, fig, cap in figs]
-    rows = [[k, s[k]] for k in ("speed_initial", "speed_optimal", "speed_resimulated", "power_avg",
-                                "power_avg_active_leg", "stroke_time")]
+    rows = [[k, s[k]] for k in ("speed_initial", "speed_optimal", "speed_resimulated", "speed_gain",
+                                "speed_drag_limit", "power_avg", "power_avg_net", "power_avg_active_leg",
+                                "switch_work_per_stroke", "stroke_time")]
+    if s["near_optimal"]:
+        no = s["near_optimal"]
+        rows += [["near-optimal stroke time min (s)", no["stroke_time_min"]],
+                 ["near-optimal stroke time max (s)", no["stroke_time_max"]]]
+    limits = [[k, v.get("value") if isinstance(v, dict) else v, v.get("unit", "") if isinstance(v, dict) else "",
+               LIMIT_SOURCES.get(k, "")] for k, v in s["limits"].items()]
     blocks = [("Summary", table_html(["quantity", "value"], rows, (False, True))),
+              ("Limits used", table_html(["limit", "value", "unit", "source"], limits, (False, True, False, False))),
+              ("Active constraints at the optimum (smallest slack)",
+               table_html(["constraint", "smallest slack", "unit", "active"],
+                          [[k, v["min_slack"], v["unit"], v["active"]] for k, v in s["active_constraints"].items()],
+                          (False, True, False, False))),
               ("Constraint violations (re-simulated; 0 = satisfied)",
                table_html(["constraint (unit)", "refined grid", "optimiser grid"],
                           [[k, v, s["violations_on_optimiser_grid"].get(k, float("nan"))]

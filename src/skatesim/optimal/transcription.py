@@ -44,7 +44,19 @@ __all__ = ["Layout", "Evaluation", "evaluate", "solve", "SolveResult"]
 #: Scale of each variable group (scaled variable = physical / scale).
 SCALES = {"u": 0.05, "v": 0.05, "steer": 0.02, "period": 0.1, "velocity": 1.0}
 #: Scales of the constraint groups (constraint / scale).
-CSCALE = {"defect": 0.1, "power": 100.0, "force": 100.0, "leg": 0.05, "steer_rate": 0.5}
+CSCALE = {"defect": 0.1, "power": 100.0, "force": 100.0, "leg": 0.05, "steer_rate": 0.5, "work": 10.0}
+
+#: Smoothing width of the push velocity in the force-velocity limit, m/s.
+SOFTPLUS_WIDTH = 0.02
+#: Smoothing width of max(P, 0) in the positive leg work, W (over-counts by at most 3.5 W).
+SOFTPLUS_POWER = 5.0
+#: The same for the impulsive switch work, J.
+SOFTPLUS_WORK = 0.5
+
+#: Right-hand-side outputs recorded at the step nodes and at the midpoint stages
+#: (indices into three_mass_equations.OUTPUTS).
+NODE_OUTPUTS = {"lam": 2, "P_leg_l": 3, "F_push": 7, "w_push": 8, "d_com": 9}
+MID_OUTPUTS = {"lam": 2, "F_push": 7, "w_push": 8, "d_com": 9}
 
 
 @dataclass(frozen=True)
@@ -189,8 +201,12 @@ def integrate_batch(params, Cu, Cv, Cs, T, V, n_steps: int, n_intervals: int) ->
     dict of ndarray
         ``dx`` (B, K) forward distance per interval (m); ``v_end`` (B, K, 2)
         end velocity (project frame); ``work`` (4, B, K) leg l, leg r, air,
-        ice (J); ``lam`` and ``P_leg_l`` (B, n_steps + 1) at the grid points
-        of the stroke (after projection), N and W; ``phase`` (n_steps + 1,).
+        ice (J); ``work_positive`` (2, B, K) positive work of leg l and leg r
+        (J, :func:`positive_work`); ``lam``, ``P_leg_l``, ``F_push`` and
+        ``w_push`` (B, n_steps + 1) at the grid points of the stroke (after
+        projection), N, W, N and m/s; ``lam_mid``, ``F_push_mid``,
+        ``w_push_mid`` (2, B, n_steps) at the two midpoint stages k2, k3;
+        ``phase`` (n_steps + 1,).
     """
     B, K = V.shape[0], n_intervals
     H = (Cu.shape[1] - 1) // 2
@@ -213,38 +229,39 @@ def integrate_batch(params, Cu, Cv, Cs, T, V, n_steps: int, n_intervals: int) ->
     vx = V[:, :, 0].reshape(-1).copy()
     vy = -V[:, :, 1].reshape(-1).copy()
     W = np.zeros((4, B * K))
-    lam = np.full((B, n_steps + 1), np.nan)
-    P_l = np.full((B, n_steps + 1), np.nan)
-
-    lam_mid = np.full((2, B, n_steps), np.nan)
+    Wpos = np.zeros((2, B * K))
+    node = {name: np.full((B, n_steps + 1), np.nan) for name in NODE_OUTPUTS}
+    mid = {name: np.full((2, B, n_steps), np.nan) for name in MID_OUTPUTS}
 
     def record(j, vals):
         idx = np.arange(K) * per + j
-        lam[:, idx] = np.asarray(vals[2]).reshape(B, K)
-        P_l[:, idx] = np.asarray(vals[3]).reshape(B, K)
+        for name, i in NODE_OUTPUTS.items():
+            node[name][:, idx] = np.asarray(vals[i]).reshape(B, K)
 
     def record_mid(i, j, vals):
-        lam_mid[i][:, np.arange(K) * per + j] = np.asarray(vals[2]).reshape(B, K)
+        for name, o in MID_OUTPUTS.items():
+            mid[name][i][:, np.arange(K) * per + j] = np.asarray(vals[o]).reshape(B, K)
 
     pa = at(pre_n, 0)
     vx, vy, _, _ = proj(x, y, vx, vy, *pa, *pt)
     for j in range(per):
         pa, pm, pb = at(pre_n, j), at(pre_m, j), at(pre_n, j + 1)
-        x, y, vx, vy, dW, (k1, k2, k3, _) = eqs.rk4_step(f, x, y, vx, vy, h, (*pa, *pt), (*pm, *pt),
-                                                         (*pb, *pt))
-        record(j, k1)
-        record_mid(0, j, k2)
-        record_mid(1, j, k3)
+        x, y, vx, vy, dW, ks = eqs.rk4_step(f, x, y, vx, vy, h, (*pa, *pt), (*pm, *pt), (*pb, *pt))
+        record(j, ks[0])
+        record_mid(0, j, ks[1])
+        record_mid(1, j, ks[2])
         for i in range(4):
             W[i] = W[i] + dW[i]
+        dWp = positive_work(h, ks, _softplus_power)
+        Wpos[0], Wpos[1] = Wpos[0] + dWp[0], Wpos[1] + dWp[1]
         vx, vy, _, _ = proj(x, y, vx, vy, *pb, *pt)
     # The last interval's end state is the end of the stroke.
     last = f(x, y, vx, vy, *at(pre_n, per), *pt)
-    lam[:, -1] = np.asarray(last[2]).reshape(B, K)[:, -1]
-    P_l[:, -1] = np.asarray(last[3]).reshape(B, K)[:, -1]
+    for name, i in NODE_OUTPUTS.items():
+        node[name][:, -1] = np.asarray(last[i]).reshape(B, K)[:, -1]
     return {"dx": x.reshape(B, K), "v_end": np.stack([vx, -vy], axis=-1).reshape(B, K, 2),
-            "work": W.reshape(4, B, K), "lam": lam, "lam_mid": lam_mid, "P_leg_l": P_l, "phase": phase,
-            "mids": mids,
+            "work": W.reshape(4, B, K), "work_positive": Wpos.reshape(2, B, K), **node,
+            **{f"{name}_mid": v for name, v in mid.items()}, "phase": phase, "mids": mids,
             "pre_end": pre_n[:, :, -1]}
 
 
@@ -256,21 +273,67 @@ def _switch_batch(params, pre_end, v_end):
     return np.stack([vxn, -np.asarray(vyn)], axis=-1), np.asarray(c), np.asarray(dT)
 
 
-#: Smoothing width of the extension velocity in the force-velocity limit, m/s.
-SOFTPLUS_WIDTH = 0.02
-
-
 def _softplus(x, eps=SOFTPLUS_WIDTH):
     """Smooth ``max(x, 0)`` (>= it everywhere), same units as x."""
     return eps * np.logaddexp(0.0, np.asarray(x) / eps)
 
 
+def _softplus_power(x):
+    return _softplus(x, SOFTPLUS_POWER)
+
+
 def fv_force(v, fv):
-    """Force-velocity force F(v) (N) without clipping, smooth for v > -b (Hill) or any v (linear)."""
-    v = np.asarray(v, float)
+    """Force-velocity force F(v) (N) without clipping, smooth for v > -b (Hill) or any v (linear).
+
+    Plain arithmetic, so ``v`` may be an array or a CasADi expression.
+    """
     if fv.relation == "linear":
         return fv.f0 * (1.0 - v / fv.vmax)
     return fv.a * (fv.vmax - v) / (v + fv.b)
+
+
+def positive_work(h, stages, softplus):
+    """Positive work of each leg over one RK4 step, J: ``[W+_l, W+_r]``.
+
+    Simpson's weights of the RK4 stages applied to ``softplus(P_leg)`` (a
+    smooth upper bound of ``max(P_leg, 0)`` within ``SOFTPLUS_POWER ln 2``
+    W), so that the aerobic limit counts what the muscles produce: negative
+    leg work (a leg braking its skate) is not given back. ``softplus`` is
+    the backend's (NumPy or CasADi) version.
+    """
+    k1, k2, k3, k4 = stages
+    return [h / 6.0 * (softplus(k1[i]) + 2 * softplus(k2[i]) + 2 * softplus(k3[i]) + softplus(k4[i]))
+            for i in (3, 4)]
+
+
+def dynamic_groups(lim, params, *, p_active, p_eq29, p_positive, F_push, w_push, F_T, d_com, softplus,
+                   switch_work, swing_work):
+    """The limits that depend on the dynamics (>= 0 when satisfied), for either backend.
+
+    ``F_push``, ``w_push``, ``F_T`` (lateral ice force, medial positive) and
+    ``d_com`` are sequences of equal-length arrays (step nodes, then the two
+    midpoint stages).
+
+    ``power_avg``: the aerobic power against eq. 28 of the active leg, eq. 28
+    of eq. 29 and the positive mechanical power of both legs plus the
+    positive impulsive switch work, each per stroke time (the last is the
+    binding one; the first two are implied by it and kept as the paper's
+    measures). ``power_max``: the force form of the force-velocity limit,
+    ``F_push <= F(softplus(w_push))``, where ``F_push`` is the active leg's
+    push across the blade and ``w_push`` the skate's velocity away from the
+    body along it (``v' - u psi'`` in the blade frame); it implies
+    ``F_push w_push <= max_power_at(w_push)`` wherever the skate moves away.
+    ``balance`` (N): ``|F_T| <= m g d_com / com_height``. With no vertical
+    motion the ice carries the weight, and the ice force must not point
+    above the centre of mass, so its lateral part is at most the weight
+    times the lean's lever arm over the height (docs/optimal.md).
+    """
+    mg = params.mass * params.g
+    lean = [mg * d / lim.com_height for d in d_com]
+    return {"power_avg": [lim.power_avg - p for p in (p_active, p_eq29, p_positive)],
+            "power_max": [fv_force(softplus(w), lim.force_velocity) - F for F, w in zip(F_push, w_push)],
+            "balance": [b - F for b, F in zip(lean, F_T)] + [b + F for b, F in zip(lean, F_T)],
+            "propulsion": [-switch_work, -swing_work]}
 
 
 def evaluate_batch(problem: OptimalProblem, Z: np.ndarray, layout: Layout, detail: bool = False):
@@ -300,43 +363,49 @@ def evaluate_batch(problem: OptimalProblem, Z: np.ndarray, layout: Layout, detai
     ts = T / 2
     speed = r["dx"].sum(axis=1) / ts
     work = r["work"].sum(axis=2)                          # (4, B)
+    work_pos = r["work_positive"].sum(axis=2)             # (2, B)
     F_T = -r["lam"]
     vdot = (Cv @ _basis(r["phase"], layout.H, 1).T) * (2 * np.pi / T)[:, None]
-    vdot_mid = (Cv @ _basis(r["mids"], layout.H, 1).T) * (2 * np.pi / T)[:, None]
     P29 = F_T * vdot
     tgrid = r["phase"][None, :] * T[:, None]
     p_active = work[0] / ts
     p_eq29 = np.trapezoid(P29, tgrid, axis=1) / ts
     p_total = (work[0] + work[1] + dT_sw) / ts
+    p_positive = (work_pos[0] + work_pos[1] + _softplus(dT_sw, SOFTPLUS_WORK)) / ts
+    pg = dynamic_groups(lim, problem.params, p_active=p_active, p_eq29=p_eq29, p_positive=p_positive,
+                        F_push=(r["F_push"], *r["F_push_mid"]), w_push=(r["w_push"], *r["w_push_mid"]),
+                        F_T=(F_T, -r["lam_mid"][0], -r["lam_mid"][1]),
+                        d_com=(r["d_com"], *r["d_com_mid"]), softplus=_softplus,
+                        switch_work=dT_sw, swing_work=work[1])
     pc = np.arange(s.n_check) / s.n_check
     b0 = _basis(pc, layout.H, 0).T
     uu, vv = Cu @ b0, Cv @ b0
     ext = np.hypot(uu, vv)
     rate = (Cs @ _basis(pc, layout.H, 1).T) * (2 * np.pi / T)[:, None]
     groups = {
-        "power_avg": lim.power_avg - np.column_stack([p_active, p_eq29, p_total]),
-        # Force form of the force-velocity limit, smooth: F_T <= F(softplus(dv/dt)); it implies
-        # physiology.check_limits' F_T dv/dt <= max_power_at(dv/dt) wherever the leg extends.
-        # Imposed at the step nodes and at both midpoint stages: with the nodes alone the
+        "power_avg": np.column_stack(pg["power_avg"]),
+        # At the step nodes and at both midpoint stages: with the nodes alone the
         # re-simulation on a finer grid exceeded the limit by ~4 W between nodes.
-        "power_max": np.hstack([fv_force(_softplus(vdot), lim.force_velocity) - F_T,
-                                fv_force(_softplus(vdot_mid), lim.force_velocity) + r["lam_mid"][0],
-                                fv_force(_softplus(vdot_mid), lim.force_velocity) + r["lam_mid"][1]]),
+        "power_max": np.hstack(pg["power_max"]),
         "leg_max": lim.leg_max - ext,
         "leg_min": ext - lim.leg_min,
         "v_min": vv - lim.v_min,
         "steer_rate": np.hstack([lim.steer_rate_max - rate, lim.steer_rate_max + rate]),
+        "balance": np.hstack(pg["balance"]),
+        "propulsion": np.column_stack(pg["propulsion"]),
     }
     ineq = np.hstack([groups["power_avg"] / CSCALE["power"], groups["power_max"] / CSCALE["force"],
                       groups["leg_max"] / CSCALE["leg"], groups["leg_min"] / CSCALE["leg"],
-                      groups["v_min"] / CSCALE["leg"], groups["steer_rate"] / CSCALE["steer_rate"]])
+                      groups["v_min"] / CSCALE["leg"], groups["steer_rate"] / CSCALE["steer_rate"],
+                      groups["balance"] / CSCALE["force"], groups["propulsion"] / CSCALE["work"]])
     F = np.hstack([-speed[:, None], defects / CSCALE["defect"], ineq])
     if not detail:
         return F
     extra = {"groups": groups, "defects": defects, "speed": speed, "work": work, "switch_dT": dT_sw,
              "switch_residual": c_sw, "time": tgrid, "force_lateral": F_T, "leg_power": r["P_leg_l"],
              "power_eq29": P29, "v_dot": vdot, "power_active": p_active, "power_eq29_avg": p_eq29,
-             "power_total": p_total}
+             "power_total": p_total, "power_positive": p_positive, "push_force": r["F_push"],
+             "push_velocity": r["w_push"], "work_positive": work_pos}
     return F, extra
 
 

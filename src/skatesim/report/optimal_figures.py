@@ -63,19 +63,36 @@ def fig_forces_power(opt, init) -> Figure:
 
 
 def fig_sweep(rows) -> Figure:
-    """Optimal speed (m/s) and stroke time (s) against average power (W)."""
-    fig = Figure(figsize=(8, 5))
-    a1, a2 = fig.subplots(2, 1, sharex=True)
+    """Speed against average power, and the spread of near-optimal techniques.
+
+    Top: optimal and re-simulated mean speed (m/s) and, if computed, the
+    near-optimal threshold. Middle: the optimum's stroke time with the band of
+    stroke times reachable within that threshold (Allinger and van den Bogert's
+    "range of optimal techniques"). Bottom: lateral extension v_max (m) of the
+    optimum and of the two extreme near-optimal techniques.
+    """
+    fig = Figure(figsize=(8, 7.5))
+    a1, a2, a3 = fig.subplots(3, 1, sharex=True)
     P = [r["power_avg"] for r in rows]
     a1.plot(P, [r["speed_optimal"] for r in rows], "o-", label="optimal")
     a1.plot(P, [r["speed_resimulated"] for r in rows], "x", label="re-simulated")
+    near = all("near_stroke_time_min" in r for r in rows)
+    if near:
+        a1.plot(P, [r["near_speed_threshold"] for r in rows], ":", color="0.4", label="near-optimal threshold")
     a1.set_ylabel("mean speed (m/s)")
     a1.legend()
-    a2.plot(P, [r["stroke_time"] for r in rows], "o-", label="stroke time (s)")
-    a2.plot(P, [r["extension_max"] for r in rows], "s-", label="max extension (m)")
-    if all("v_max" in r for r in rows):
-        a2.plot(P, [r["v_max"] for r in rows], "^-", label="max lateral extension v (m)")
-    a2.set_xlabel("average power (W)")
+    a2.plot(P, [r["stroke_time"] for r in rows], "o-", label="optimal stroke time")
+    if near:
+        a2.fill_between(P, [r["near_stroke_time_min"] for r in rows], [r["near_stroke_time_max"] for r in rows],
+                        alpha=0.25, label="near-optimal range")
+    a2.set_ylabel("stroke time (s)")
     a2.legend()
+    a3.plot(P, [r["v_max"] for r in rows], "^-", label="optimal v_max")
+    if near:
+        a3.plot(P, [r["near_v_max_min"] for r in rows], "v--", label="v_max, shortest near-optimal stroke")
+        a3.plot(P, [r["near_v_max_max"] for r in rows], "s--", label="v_max, longest near-optimal stroke")
+    a3.set_ylabel("lateral extension (m)")
+    a3.set_xlabel("average power (W)")
+    a3.legend()
     fig.tight_layout()
     return fig
