@@ -70,7 +70,10 @@ def args_of(q, qd, qdd):
 def test_argument_order_is_documented():
     assert eqs.ARGUMENTS[:4] == ("xB", "yB", "vxB", "vyB")
     assert len(eqs.ARGUMENTS) == 27 and eqs.ARGUMENTS[-5:] == ("m", "alpha", "k1", "mu", "g")
-    assert len(eqs.OUTPUTS) == 7
+    assert len(eqs.OUTPUTS) == 10
+    f = eqs.rhs_function("l", "numpy")
+    q, qd, qdd = traj(0.37)
+    assert len(f(*args_of(q, qd, qdd))) == len(eqs.OUTPUTS)
 
 
 def test_generated_positions_are_eq30_and_velocities_match_finite_differences():
@@ -195,13 +198,19 @@ def numeric_rhs(side, q, qd, qdd_p):
     axB, ayB, lam = np.linalg.solve(A, b)
 
     xdd = rel_acc + np.tile([axB, ayB], 3)
-    P_leg = []
+    P_leg, F_legs = [], {}
     for kk, mi in ((2, MASSES[1]), (4, MASSES[2])):
-        F_leg = mi * xdd[kk:kk + 2] - f[kk:kk + 2] - (lam * n if kk == k else 0.0)
-        P_leg.append(float(F_leg @ (xdot[kk:kk + 2] - xdot[0:2])))
+        F_legs[kk] = mi * xdd[kk:kk + 2] - f[kk:kk + 2] - (lam * n if kk == k else 0.0)
+        P_leg.append(float(F_legs[kk] @ (xdot[kk:kk + 2] - xdot[0:2])))
     P_air = float((f - np.concatenate([np.zeros(k), f_ice, np.zeros(4 - k)])) @ xdot)
     P_ice = float(f_ice @ vs)
-    return np.array([axB, ayB, lam, P_leg[0], P_leg[1], P_air, P_ice])
+    # Push of the active leg and the lean's lever arm, along the outward normal.
+    pos = positions_eq30(q).reshape(3, 2)
+    com = (MASSES[:, None] * pos).sum(axis=0) / MASSES.sum()
+    F_push = float(F_legs[k] @ n)
+    w_push = float((xdot[k:k + 2] - xdot[0:2]) @ n)
+    d_com = float((pos[k // 2] - com) @ n)
+    return np.array([axB, ayB, lam, P_leg[0], P_leg[1], P_air, P_ice, F_push, w_push, d_com])
 
 
 def random_state_on_manifold(rng, side):
@@ -233,7 +242,8 @@ def test_generated_rhs_matches_independent_numeric_solution(side):
         # accelerations m/s^2, lambda N, powers W
         np.testing.assert_allclose(got[:2], ref[:2], rtol=0, atol=1e-5)
         np.testing.assert_allclose(got[2], ref[2], rtol=0, atol=1e-5 * M_TOT * G)
-        np.testing.assert_allclose(got[3:], ref[3:], rtol=0, atol=1e-4 * M_TOT * G)
+        np.testing.assert_allclose(got[3:8], ref[3:8], rtol=0, atol=1e-4 * M_TOT * G)
+        np.testing.assert_allclose(got[8:], ref[8:], rtol=0, atol=1e-6)
         # The constraint force is not trivially zero in these states.
         assert abs(ref[2]) > 1.0
 

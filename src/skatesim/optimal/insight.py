@@ -27,10 +27,10 @@ def stroke_time_scan(params: ThreeMassParams, power_avg: float, periods, setting
     lim = default_limits(params, power_avg, height=height)
     rows, z = [], None
     for T in sorted(float(p) for p in periods):
-        prob, sol, res, df, sp_r, viol, viol_grid = _solve_one(params, pat, v0, speed0, lim, settings,
-                                                                z0=z, fixed_period=T)
+        prob, sol, res, df, sp_r, viol, viol_grid, spread = _solve_one(
+            params, pat, v0, speed0, lim, replace(settings, near_optimal=0.0), z0=z, fixed_period=T)
         z = sol.z
-        rows.append(_row(power_avg, sol, sp_r, viol, viol_grid))
+        rows.append(_row(power_avg, sol, sp_r, viol, viol_grid, spread))
     return rows
 
 
@@ -47,8 +47,8 @@ def element_comparison(params: ThreeMassParams, power_avg: float, settings: Opti
         st = replace(settings, constant=tuple(const))
         params_, pat, v0, speed0, _ = _params_and_initial(params, "three-mass-2d", None, st, initial_speed)
         lim = default_limits(params_, power_avg, height=height)
-        prob, sol, res, df, sp_r, viol, viol_grid = _solve_one(params_, pat, v0, speed0, lim, st)
-        rows.append({"constant": "+".join(const) or "none", **_row(power_avg, sol, sp_r, viol, viol_grid)})
+        prob, sol, res, df, sp_r, viol, viol_grid, spread = _solve_one(params_, pat, v0, speed0, lim, st)
+        rows.append({"constant": "+".join(const) or "none", **_row(power_avg, sol, sp_r, viol, viol_grid, spread)})
     return rows
 
 
@@ -74,8 +74,8 @@ def rider_comparison(riders, power_per_kg: float, settings: OptimalSettings, *,
         p = ThreeMassParams(mass=float(mass), k1=k1_ref * (mass / mass_ref) ** (2.0 / 3.0))
         params, pat, v0, speed0, _ = _params_and_initial(p, "three-mass-2d", None, settings, initial_speed)
         lim = default_limits(params, power_per_kg * mass, height=height)
-        prob, sol, res, df, sp_r, viol, viol_grid = _solve_one(params, pat, v0, speed0, lim, settings)
-        row = _row(power_per_kg * mass, sol, sp_r, viol, viol_grid)
+        prob, sol, res, df, sp_r, viol, viol_grid, spread = _solve_one(params, pat, v0, speed0, lim, settings)
+        row = _row(power_per_kg * mass, sol, sp_r, viol, viol_grid, spread)
         rows.append({"rider": name, "height": height, "mass": mass, "k1": params.k1, "leg_max": lim.leg_max,
                      "speed_initial": speed0, **row})
     return rows
@@ -83,4 +83,4 @@ def rider_comparison(riders, power_per_kg: float, settings: OptimalSettings, *,
 
 def default_insight_settings() -> OptimalSettings:
     """The coarse settings of the documented runs."""
-    return replace(OptimalSettings(), n_harmonics=4, n_steps=30, n_intervals=3)
+    return replace(OptimalSettings(), n_harmonics=4, n_steps=30, n_intervals=30, n_check=120)

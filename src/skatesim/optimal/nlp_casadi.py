@@ -144,7 +144,10 @@ def build_nlp(problem, layout: Layout) -> dict:
     -------
     dict
         ``z``, ``p`` (SX), ``f`` (-speed plus the optional regularisation,
-        m/s), ``g`` (SX), ``n_eq`` and a ``Function`` ``F(z, p) -> [-speed; g]``.
+        m/s), ``g`` (SX), ``n_eq``, a ``Function`` ``F(z, p) -> [-speed; g]``,
+        and the SX expressions ``speed`` (m/s), ``period`` (s),
+        ``regularization`` (m/s) and ``power_positive`` (W, the aerobic
+        measure limited by ``p``).
     """
     _require()
     s = problem.settings
@@ -253,7 +256,7 @@ def build_nlp(problem, layout: Layout) -> dict:
     harm = np.concatenate([np.arange(1, n) + i * n for i in range(3)])   # all but the three c0
     f_obj = -speed + s.regularization * ca.sumsqr(z[harm.tolist()])
     return {"z": z, "p": p_avg, "f": f_obj, "g": g, "n_eq": 2 * K, "F": F, "speed": speed, "period": T,
-            "regularization": f_obj + speed}
+            "regularization": f_obj + speed, "power_positive": p_positive}
 
 
 def _bounds(problem, layout, fixed_period):
