@@ -194,3 +194,18 @@ def test_fixed_initial_guess_gives_a_deterministic_optimum():
     a, b = tr.solve(prob), tr.solve(prob)
     assert np.array_equal(a.z, b.z)
     assert a.speed == b.speed
+
+
+def test_power_per_stroke_matches_the_optimum(opt):
+    """Per-stroke powers of the re-simulated optimum: full strokes of the optimal stroke time, the
+    positive power at least the active leg's net power, and at the limit (the binding constraint)."""
+    s = opt["summary"]
+    rows = s["power_per_stroke"]["optimal"]
+    assert len(rows) == 2 * COARSE.resim_pairs
+    assert [r["side"] for r in rows] == ["l", "r"] * COARSE.resim_pairs
+    for r in rows:
+        assert r["duration"] == pytest.approx(s["stroke_time"], rel=1e-9)
+        assert r["power_positive"] >= r["power_active"] - 1e-9
+        # At the limit: the NLP's softplus(P) over-counts max(P, 0) (by up to 3.5 W where P crosses
+        # 0), so the table's true positive power sits slightly below it (296.8 W measured).
+        assert 0.98 * 300.0 <= r["power_positive"] <= 1.01 * 300.0

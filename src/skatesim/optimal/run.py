@@ -181,6 +181,43 @@ def check_constraints(df: pd.DataFrame, pattern, limits, params, *, switch_work:
     return out
 
 
+def power_per_stroke(df: pd.DataFrame) -> list:
+    """Average powers of every complete stroke of a results table, W.
+
+    A stroke is a run of samples with the same active skate. Per stroke:
+    ``side``, ``t_start`` and ``duration`` (s), ``power_positive`` (positive
+    work of both legs per stroke time; touchdown work not included),
+    ``power_active`` (eq. 28 of the active leg's power) and ``power_eq29``
+    (eq. 28 of eq. 29, ``F_T v'`` with ``v'`` from the table).
+    """
+    t = df["time"].to_numpy()
+    active = df["active"].astype(str).to_numpy()
+    edges = np.flatnonzero(active[1:] != active[:-1]) + 1
+    bounds = np.concatenate([[0], edges, [t.size]])
+    P_pos = np.maximum(df["leg_power_l"].to_numpy(), 0.0) + np.maximum(df["leg_power_r"].to_numpy(), 0.0)
+    rows = []
+    for a, b in zip(bounds[:-1], bounds[1:]):
+        if b - a < 3 or active[a] not in ("l", "r"):
+            continue
+        side = active[a]
+        # The switch sample (first of the next stroke) closes this one; its forces are already
+        # the next stroke's, so the last interval is integrated with this stroke's last value.
+        ts = t[a:min(b + 1, t.size)]
+        k = b - a
+
+        def avg(x):
+            x = np.asarray(x, float)[a:a + k]
+            x = np.append(x, x[-1]) if ts.size > k else x
+            return float(np.trapezoid(x, ts) / (ts[-1] - ts[0]))
+
+        v = df[f"v_{side}"].to_numpy()[a:b]
+        F = df[f"skate_{side}_force_lateral"].to_numpy()[a:b]
+        rows.append({"side": side, "t_start": float(ts[0]), "duration": float(ts[-1] - ts[0]),
+                     "power_positive": avg(P_pos), "power_active": avg(df[f"leg_power_{side}"].to_numpy()),
+                     "power_eq29": avg(np.concatenate([np.zeros(a), F * np.gradient(v, t[a:b])]))})
+    return rows
+
+
 def switch_work_per_switch(res) -> float:
     """Kinetic-energy change of one switch of a re-simulation, J (the switches are equal at steady state)."""
     n = max(len(res.strokes) - 1, 1)
@@ -428,6 +465,7 @@ def run_optimize(trial_or_params, *, model: str = "three-mass-2d", power_avg: fl
         "power_avg_net": float(d["power_total"]), "power_avg_active_leg": float(d["power_active"]),
         "power_avg_eq29": float(d["power_eq29_avg"]), "switch_work_per_stroke": float(d["switch_dT"]),
         "active_constraints": active_constraints(sol.evaluation),
+        "power_per_stroke": {"optimal": power_per_stroke(df), "initial": power_per_stroke(init_res.to_pandas())},
         "near_optimal": ({k: v for k, v in spread.items()} if spread else None),
         "stroke_time": sol.pattern.period / 2, "period": sol.pattern.period,
         "violations": viol,
@@ -534,6 +572,13 @@ def write_optimize(result: dict, out_dir) -> None:
                table_html(["constraint (unit)", "refined grid", "optimiser grid"],
                           [[k, v, s["violations_on_optimiser_grid"].get(k, float("nan"))]
                            for k, v in s["violations"].items()], (False, True, True)))]
+    pps = s["power_per_stroke"]
+    blocks.append(("Power per stroke (re-simulated; W)",
+                   table_html(["pattern", "side", "start (s)", "duration (s)", "positive, both legs",
+                               "active leg (eq. 28)", "F_T v' (eq. 29)"],
+                              [[name, r["side"], r["t_start"], r["duration"], r["power_positive"],
+                                r["power_active"], r["power_eq29"]] for name in ("optimal", "initial")
+                               for r in pps[name]], (False, False, True, True, True, True, True))))
     if result["sweep"]:
         keys = list(result["sweep"][0])
         blocks.append(("Power sweep", table_html(keys, [[r[k] for k in keys] for r in result["sweep"]],
