@@ -126,7 +126,8 @@ def build_parser() -> argparse.ArgumentParser:
                                    "no rotation), project, opensim (y up), paper (seed 002), or e.g. 'x=+y,y=-x,z=+z'")
     c.add_argument("--fill-gaps", type=float, metavar="SECONDS", help="fill point gaps up to this long")
 
-    o = sub.add_parser("optimize", help="the periodic technique of maximal steady-state speed (three-mass-2d)",
+    o = sub.add_parser("optimize", help="the periodic technique of maximal steady-state speed (three-mass-2d, "
+                                        "two-mass-3d)",
                        description="Find leg extensions, steer and stroke time that maximise the mean forward "
                                    "speed of the three-mass-2d model under leg-length, force-velocity, average-"
                                    "power and steer-rate limits (CasADi/IPOPT, docs/optimal.md); re-simulate the "
@@ -135,9 +136,15 @@ def build_parser() -> argparse.ArgumentParser:
     o.add_argument("trial", nargs="?", type=Path, help="trial CSV: its skater and its pattern as the initial guess "
                                                        "(default: the bundled example)")
     o.add_argument("--example", help="a bundled example by name")
-    o.add_argument("--model", default="three-mass-2d", help="model (only three-mass-2d so far)")
+    o.add_argument("--model", default="three-mass-2d", choices=("three-mass-2d", "two-mass-3d"),
+                   help="three-mass-2d (seed 000, default) or two-mass-3d (seed 001: adds the body height, its "
+                        "vertical work, the 3D leg length and the lean with the real height; default trial "
+                        "speed-skating-3d)")
     o.add_argument("--set", action="append", metavar="NAME=VALUE", dest="set_", help="mass, alpha, k1, mu")
-    o.add_argument("--power-avg", type=float, required=True, metavar="W", help="aerobic (average) power, W")
+    o.add_argument("--power-avg", type=float, metavar="W", help="aerobic (average) power, W")
+    o.add_argument("--target-speed", type=float, metavar="M/S",
+                   help="instead of --power-avg: the reverse problem, the least average power at which the "
+                        "model holds this mean speed")
     o.add_argument("--sweep", metavar="power-avg=LO:HI:STEP", help="also sweep the average power, e.g. "
                                                                    "power-avg=250:450:25")
     o.add_argument("--height", type=float, metavar="M", help="skater height, m (scales the leg reach and the "
@@ -424,16 +431,27 @@ def _cmd_convert(args) -> int:
 
 def _cmd_optimize(args) -> int:
     from .io.native import read_trial
-    from .optimal import OptimalSettings, format_optimize, run_optimize
+    from .optimal import OptimalSettings, format_min_power, format_optimize, run_min_power, run_optimize
 
-    if args.power_avg <= 0:
+    if (args.power_avg is None) == (args.target_speed is None):
+        raise ParameterError("give either --power-avg W (fastest technique at that power) or --target-speed M/S "
+                             "(least power for that speed)")
+    if args.power_avg is not None and not args.power_avg > 0:
         raise ParameterError(f"--power-avg must be a positive number of watts, got {args.power_avg:g}")
+    if args.target_speed is not None and args.sweep:
+        raise ParameterError("--sweep belongs to --power-avg, not to --target-speed")
     if not 0 <= args.near_optimal < 0.5:
         raise ParameterError(f"--near-optimal is a speed fraction between 0 and 0.5, got {args.near_optimal:g}")
     limits = {k.replace("-", "_"): v for k, v in _parse_set(args.limit).items()}
-    path = _trial_paths(args)[0]
+    path = _trial_paths(args, default="speed-skating-3d" if args.model == "two-mass-3d" else None)[0]
     trial = read_trial(path, fill_gaps=args.fill_gaps)
     settings = OptimalSettings(near_optimal=args.near_optimal)
+    if args.target_speed is not None:
+        out = run_min_power(trial, target_speed=args.target_speed, model=args.model, settings=settings,
+                            overrides=_parse_set(args.set_), height=args.height, limits=limits, out_dir=args.out)
+        print(format_min_power(out["summary"]))
+        print(f"wrote {args.out}/results.csv and summary.json")
+        return 0
     out = run_optimize(trial, model=args.model, power_avg=args.power_avg, sweep=args.sweep, out_dir=args.out,
                        overrides=_parse_set(args.set_), height=args.height, limits=limits, settings=settings,
                        show_progress=True)

@@ -36,14 +36,17 @@ def pattern_from_virtual(params: ThreeMassParams, pattern: Pattern | None = None
     return FourierPattern(pat.period, coeffs["u"], coeffs["v"], coeffs["steer"]), state0[2:].copy()
 
 
-def pattern_from_trial(trial, *, n_harmonics: int = 6, switching: str = "auto") -> tuple[FourierPattern, np.ndarray]:
+def pattern_from_trial(trial, *, n_harmonics: int = 6, switching: str = "auto",
+                       height: bool = False) -> tuple[FourierPattern, np.ndarray]:
     """Fold a trial's leg extensions into one symmetric periodic pattern.
 
     The raw leg extensions and steer of both legs (``inputs_from(trial).samples``)
     are expressed in the phase since the last switch to the left skate (the
     right leg shifted by half a period, its steer mirrored) and fitted by one
     Fourier series per coordinate with ``n_harmonics`` harmonics of the
-    stroke-pair period (twice the median time between switches).
+    stroke-pair period (twice the median time between switches). With
+    ``height=True`` (two-mass-3d) the body height ``body_z`` is folded over
+    the phase of each stroke and fitted in harmonics of the stroke time.
 
     Returns
     -------
@@ -78,8 +81,16 @@ def pattern_from_trial(trial, *, n_harmonics: int = 6, switching: str = "auto") 
     w = 2 * np.pi * np.outer(ph, np.arange(1, H + 1)) / T
     A = np.column_stack([np.ones(ph.size), np.sin(w), np.cos(w)])
     coeffs = {k: np.linalg.lstsq(A, np.concatenate(v), rcond=None)[0] for k, v in ys.items()}
+    if height:
+        z = np.asarray(trial["body_z"], float)
+        ok = np.isfinite(z)
+        phz = np.mod(np.asarray(trial.time, float)[ok] - tL, T / 2)
+        wz = 4 * np.pi * np.outer(phz, np.arange(1, H + 1)) / T
+        Az = np.column_stack([np.ones(phz.size), np.sin(wz), np.cos(wz)])
+        coeffs["height"] = np.linalg.lstsq(Az, z[ok], rcond=None)[0]
     vx = float(np.nanmean(inputs.measured.get("body_vx", np.array([8.0]))))
-    return FourierPattern(T, coeffs["u"], coeffs["v"], coeffs["steer"]), np.array([vx, 0.3])
+    return (FourierPattern(T, coeffs["u"], coeffs["v"], coeffs["steer"], coeffs.get("height")),
+            np.array([vx, 0.3]))
 
 
 def stroke_speed(pattern: FourierPattern, params, velocity, n_steps: int):

@@ -37,9 +37,10 @@ import numpy as np
 
 from ..errors import SkatesimError
 from ..models import three_mass_equations as eqs
-from ..models.three_mass_2d import _param_tuple
+from ..models.three_mass_2d import _param_tuple, layout_of
 from .transcription import (CSCALE, MID_OUTPUTS, NODE_OUTPUTS, SOFTPLUS_POWER, SOFTPLUS_WIDTH, SOFTPLUS_WORK,
-                            Layout, SolveResult, _basis, dynamic_groups, evaluate, positive_work)
+                            Layout, SolveResult, _basis, dynamic_groups, evaluate, lean_force, positive_work,
+                            vertical_terms)
 
 try:  # optional dependency: the SLSQP path works without it
     import casadi as ca
@@ -105,6 +106,8 @@ def casadi_functions(layout: str = "three-mass") -> dict:
     for side in ("l", "r"):
         p = _on_casadi(eqs.projection_function(side, "math", layout))(*args)
         out[f"proj_{side}"] = ca.Function(f"proj_{side}", [a], [ca.vertcat(*p)])
+        ke = _on_casadi(eqs.kinetic_energy_function("math", layout, side))(*args)
+        out[f"ke_{side}"] = ca.Function(f"ke_{side}", [a], [ke])
     return out
 
 
@@ -152,7 +155,7 @@ def build_nlp(problem, layout: Layout) -> dict:
     _require()
     s = problem.settings
     lim = problem.limits
-    fns = casadi_functions("three-mass")
+    fns = casadi_functions(layout_of(problem.params))
     rhs, proj_l, proj_r = fns["rhs_l"], fns["proj_l"], fns["proj_r"]
     H, K, n = layout.H, layout.K, layout.nc
     n_steps = s.n_steps
@@ -160,12 +163,18 @@ def build_nlp(problem, layout: Layout) -> dict:
     z = ca.SX.sym("z", layout.size)
     p_avg = ca.SX.sym("power_avg")
     x = z * ca.DM(layout.scale_vector())
-    Cu, Cv, Cs = x[:n], x[n:2 * n], x[2 * n:3 * n]
-    T = x[3 * n]
-    V = ca.reshape(x[3 * n + 1:], 2, K).T        # (K, 2) rows = node velocities, project frame
+    C = layout.coefficients(x)
+    Cu, Cv, Cs = C["u"], C["v"], C["steer"]
+    T = x[layout.ip]
+    V = ca.reshape(x[layout.ip + 1:], 2, K).T        # (K, 2) rows = node velocities, project frame
     pt = list(_param_tuple(problem.params))
     phase = np.arange(n_steps + 1) / (2.0 * n_steps)
     mids = (np.arange(n_steps) + 0.5) / (2.0 * n_steps)
+    vert = None
+    if layout.height:
+        # The height repeats every stroke: phase of the stroke = 2 t / T.
+        zn, zm = _jets(C["height"], T / 2, 2 * phase, H), _jets(C["height"], T / 2, 2 * mids, H)
+        vert = {"nodes": vertical_terms(problem.params, *zn), "mids": vertical_terms(problem.params, *zm)}
     pre_n = _prescribed(Cu, Cv, Cs, T, phase, H)
     pre_m = _prescribed(Cu, Cv, Cs, T, mids, H)
     h = T / (2.0 * n_steps)
@@ -198,7 +207,8 @@ def build_nlp(problem, layout: Layout) -> dict:
                 mid[name][0][j], mid[name][1][j] = ks[1][i], ks[2][i]
             for i in range(4):
                 W[i] = W[i] + dW[i]
-            dWp = positive_work(h, ks, lambda q: _softplus(q, SOFTPLUS_POWER))
+            ex = None if vert is None else (vert["nodes"][0][j], vert["mids"][0][j], vert["nodes"][0][j + 1])
+            dWp = positive_work(h, ks, lambda q: _softplus(q, SOFTPLUS_POWER), ex)
             Wpos = [Wpos[0] + dWp[0], Wpos[1] + dWp[1]]
             pv = proj_l(ca.vertcat(xx, yy, vx, vy, *pb, *pt))
             vx, vy = pv[0], pv[1]
@@ -211,8 +221,11 @@ def build_nlp(problem, layout: Layout) -> dict:
             for name, i in NODE_OUTPUTS.items():
                 node[name][n_steps] = last[i]
     # Switch to the right skate at T/2 and periodicity (mirrored start velocity).
-    sw = proj_r(ca.vertcat(0, 0, v_end[0], v_end[1], *pre(pre_n, n_steps), *pt))
+    sw_state = ca.vertcat(0, 0, v_end[0], v_end[1], *pre(pre_n, n_steps), *pt)
+    sw = proj_r(sw_state)
     defects += [sw[0] - V[0, 0], -sw[1] + V[0, 1]]
+    # Kinetic-energy change at the switch: the projection's plus the skate-mass move (two-mass).
+    dT_switch = sw[3] + fns["ke_r"](sw_state) - fns["ke_l"](sw_state)
     ts = T / 2
     speed = dx_total / ts
     F_T = -ca.vertcat(*node["lam"])
@@ -224,20 +237,29 @@ def build_nlp(problem, layout: Layout) -> dict:
     wtr[1:] += dph / 2
     p_active = W[0] / ts
     p_eq29 = T * ca.dot(ca.DM(wtr), P29) / ts
-    p_positive = (Wpos[0] + Wpos[1] + _softplus(sw[3], SOFTPLUS_WORK)) / ts
+    p_positive = (Wpos[0] + Wpos[1] + _softplus(dT_switch, SOFTPLUS_WORK)) / ts
     col = ca.vertcat
 
     def stages(name, sign=1):
         return (sign * col(*node[name]), sign * col(*mid[name][0]), sign * col(*mid[name][1]))
 
+    lean = [lean_force(lim, problem.params, d, v) for d, v in
+            zip(stages("d_com"), (None,) * 3 if vert is None else (vert["nodes"], vert["mids"], vert["mids"]))]
     pg = dynamic_groups(lim, problem.params, p_active=p_active, p_eq29=p_eq29, p_positive=p_positive,
                         F_push=stages("F_push"), w_push=stages("w_push"), F_T=stages("lam", -1),
-                        d_com=stages("d_com"), softplus=_softplus, switch_work=sw[3], swing_work=W[1])
+                        lean=lean, softplus=_softplus, switch_work=dT_switch, swing_work=W[1])
     pc = np.arange(s.n_check) / s.n_check
     uu = ca.mtimes(ca.DM(_basis(pc, H, 0)), Cu)
     vv = ca.mtimes(ca.DM(_basis(pc, H, 0)), Cv)
     ext = ca.sqrt(uu**2 + vv**2)
     rate = ca.mtimes(ca.DM(_basis(pc, H, 1)), Cs) * (2 * np.pi / T)
+    three_d = []
+    if layout.height:
+        stance = np.flatnonzero(pc < 0.5).tolist()
+        zc = ca.mtimes(ca.DM(_basis(np.mod(2 * pc, 1.0), H, 0)), C["height"])
+        leg3 = ca.sqrt(uu[stance] ** 2 + vv[stance] ** 2 + zc[stance] ** 2)
+        three_d = [ca.vertcat(lim.leg_length - leg3, lim.leg_length - ext) / CSCALE["leg"],
+                   ca.vertcat(zc - lim.height_min, lim.height_max - zc) / CSCALE["leg"]]
     g_ineq = ca.vertcat(
         # power_avg is the NLP parameter here (a sweep reuses the solver), lim.power_avg in NumPy.
         (ca.vertcat(*pg["power_avg"]) - lim.power_avg + p_avg) / CSCALE["power"],
@@ -250,10 +272,11 @@ def build_nlp(problem, layout: Layout) -> dict:
         (lim.steer_rate_max + rate) / CSCALE["steer_rate"],
         ca.vertcat(*pg["balance"]) / CSCALE["force"],
         ca.vertcat(*pg["propulsion"]) / CSCALE["work"],
+        *three_d,
     )
     g = ca.vertcat(ca.vertcat(*defects) / CSCALE["defect"], g_ineq)
     F = ca.Function("F", [z, p_avg], [ca.vertcat(-speed, g)])
-    harm = np.concatenate([np.arange(1, n) + i * n for i in range(3)])   # all but the three c0
+    harm = np.concatenate([np.arange(1, n) + i * n for i in range(len(layout.names))])   # all but the c0
     f_obj = -speed + s.regularization * ca.sumsqr(z[harm.tolist()])
     return {"z": z, "p": p_avg, "f": f_obj, "g": g, "n_eq": 2 * K, "F": F, "speed": speed, "period": T,
             "regularization": f_obj + speed, "power_positive": p_positive}
@@ -263,7 +286,7 @@ def _bounds(problem, layout, fixed_period):
     scale = layout.scale_vector()
     lo = np.full(layout.size, -np.inf)
     hi = np.full(layout.size, np.inf)
-    ip = 3 * layout.nc
+    ip = layout.ip
     lo[ip], hi[ip] = np.array(problem.settings.period_bounds) / scale[ip]
     if fixed_period is not None:
         lo[ip] = hi[ip] = fixed_period / scale[ip]
@@ -285,7 +308,8 @@ def _key(problem, layout):
     s = problem.settings
     lim = problem.limits
     # (bounds, e.g. settings.constant or a fixed period, are passed per call, not built in)
-    return (repr(problem.params), lim.leg_max, lim.leg_min, lim.v_min, lim.steer_rate_max, lim.com_height,
+    return (repr(problem.params), layout.height, lim.leg_length, lim.height_min, lim.height_max,
+            lim.leg_max, lim.leg_min, lim.v_min, lim.steer_rate_max, lim.com_height,
             repr(lim.force_velocity.describe()), lim.force_velocity.f0, lim.force_velocity.vmax,
             lim.force_velocity.curvature, lim.force_velocity.relation,
             s.n_harmonics, s.n_steps, layout.K, s.n_check, s.ipopt_tol, s.ipopt_max_iter, s.regularization)

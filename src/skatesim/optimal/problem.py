@@ -35,6 +35,20 @@ LIMIT_DEFAULTS = {
                   "lateral extension; 0.78 m for a 1.80 m skater",
     },
     "height": {"value": 1.80, "unit": "m", "source": "assumption: skater height when not given"},
+    "leg_length_per_height": {
+        "value": 0.70, "unit": "m per m of body height",
+        "source": "assumption (two-mass-3d): largest 3D distance from the upper-body point to the skate "
+                  "on the ice; 1.26 m for a 1.80 m skater, above the bundled 3D trial's stance values",
+    },
+    "height_min_per_height": {
+        "value": 0.45, "unit": "m per m of body height",
+        "source": "assumption (two-mass-3d): lowest upper-body height in the skating crouch (0.81 m at "
+                  "1.80 m; the bundled 3D trial stays between 0.91 and 1.00 m)",
+    },
+    "height_max_per_height": {
+        "value": 0.60, "unit": "m per m of body height",
+        "source": "assumption (two-mass-3d): highest upper-body height while skating (1.08 m at 1.80 m)",
+    },
     "com_height_per_height": {
         "value": 0.40, "unit": "m per m of body height",
         "source": "assumption: centre-of-mass height in the skating crouch (the markerless virtual "
@@ -82,7 +96,13 @@ class OptimalLimits:
     com_height : float
         Height of the skater's centre of mass above the ice, m: the balance
         limit ``|F_T| <= m g d_com / com_height`` (d_com: distance of the
-        centre of mass inside the active blade's line).
+        centre of mass inside the active blade's line). three-mass-2d only;
+        two-mass-3d uses its own body height and vertical force.
+    leg_length : float or None
+        two-mass-3d: largest 3D distance ``sqrt(u^2 + v^2 + z^2)`` from the
+        body point to the skate on the ice, m (None for three-mass-2d).
+    height_min, height_max : float or None
+        two-mass-3d: bounds on the body height z, m.
     force_velocity : ForceVelocity
         Force-velocity relation of one leg, applied to its push across the
         blade: ``F_push w_push <= max_power_at(w_push)`` in every sample of
@@ -94,6 +114,9 @@ class OptimalLimits:
     leg_max: float
     com_height: float
     force_velocity: ForceVelocity
+    leg_length: float | None = None
+    height_min: float | None = None
+    height_max: float | None = None
     leg_min: float = LIMIT_DEFAULTS["leg_min"]["value"]
     v_min: float = LIMIT_DEFAULTS["v_min"]["value"]
     steer_rate_max: float = LIMIT_DEFAULTS["steer_rate_max"]["value"]
@@ -113,6 +136,18 @@ class OptimalLimits:
             if not math.isfinite(value):
                 raise ParameterError(f"limit {name} must be finite")
             object.__setattr__(self, name, value)
+        for name in ("leg_length", "height_min", "height_max"):
+            value = getattr(self, name)
+            if value is not None:
+                value = float(value)
+                if not (math.isfinite(value) and value > 0):
+                    raise ParameterError(f"limit {name}={value!r} must be a positive finite number")
+                object.__setattr__(self, name, value)
+        if (self.height_min is None) != (self.height_max is None):
+            raise ParameterError("give both height_min and height_max, or neither")
+        if self.height_min is not None and not self.height_min < self.height_max:
+            raise ParameterError(f"height_min ({self.height_min:g} m) must be below height_max "
+                                 f"({self.height_max:g} m)")
         if not self.leg_min < self.leg_max:
             raise ParameterError(f"leg_min ({self.leg_min:g} m) must be below leg_max ({self.leg_max:g} m)")
         if not isinstance(self.force_velocity, ForceVelocity):
@@ -126,7 +161,9 @@ class OptimalLimits:
             "leg_min": {"value": self.leg_min, "unit": "m"},
             "v_min": {"value": self.v_min, "unit": "m"},
             "steer_rate_max": {"value": self.steer_rate_max, "unit": "rad/s"},
-            "com_height": {"value": self.com_height, "unit": "m"},
+            **({} if self.leg_length is not None else {"com_height": {"value": self.com_height, "unit": "m"}}),
+            **{k: {"value": getattr(self, k), "unit": "m"} for k in ("leg_length", "height_min", "height_max")
+               if getattr(self, k) is not None},
             "force_velocity": {"value": fv.describe(), "f0": fv.f0, "vmax": fv.vmax,
                                "curvature": fv.curvature, "relation": fv.relation},
         }
@@ -138,8 +175,9 @@ def default_limits(params: ThreeMassParams, power_avg: float, *, height: float |
 
     Parameters
     ----------
-    params : ThreeMassParams
-        The skater (``mass`` scales ``f0``).
+    params : ThreeMassParams or TwoMassParams
+        The skater (``mass`` scales ``f0``; a TwoMassParams also sets the
+        3D leg length and the body-height bounds of two-mass-3d).
     power_avg : float
         Aerobic power, W.
     height : float, optional
@@ -153,8 +191,9 @@ def default_limits(params: ThreeMassParams, power_avg: float, *, height: float |
     if not (math.isfinite(h) and 1.0 <= h <= 2.5):
         raise ParameterError(f"height must be between 1.0 and 2.5 m, got {height!r}")
     fv_keys = {"f0", "vmax", "curvature", "relation"}
+    three_d = not hasattr(params, "alpha")
     unknown = set(overrides) - fv_keys - {"leg_max", "leg_min", "v_min", "steer_rate_max", "com_height",
-                                          "force_velocity"}
+                                          "force_velocity", "leg_length", "height_min", "height_max"}
     if unknown:
         raise ParameterError(f"unknown limit(s) {', '.join(sorted(unknown))}")
     fv = overrides.pop("force_velocity", None)
@@ -166,6 +205,11 @@ def default_limits(params: ThreeMassParams, power_avg: float, *, height: float |
                            relation=fv_over.get("relation", "hill"))
     leg_max = overrides.pop("leg_max", LIMIT_DEFAULTS["leg_max_per_height"]["value"] * h)
     com_height = overrides.pop("com_height", LIMIT_DEFAULTS["com_height_per_height"]["value"] * h)
+    if three_d:
+        for name in ("leg_length", "height_min", "height_max"):
+            overrides.setdefault(name, LIMIT_DEFAULTS[f"{name}_per_height"]["value"] * h)
+    elif {"leg_length", "height_min", "height_max"} & set(overrides):
+        raise ParameterError("leg_length, height_min and height_max are limits of two-mass-3d")
     return OptimalLimits(power_avg=power_avg, leg_max=leg_max, com_height=com_height, force_velocity=fv,
                          **overrides)
 
@@ -298,12 +342,17 @@ class FourierPattern:
         Left leg's ``[c0, a_1..a_H, b_1..b_H]`` (sine ``a``, cosine ``b``) of
         u (m), v (m) and steer psi (rad, project frame), time origin at the
         switch to the left skate.
+    height : ndarray, shape (2H+1,), optional
+        two-mass-3d: body height z above the ice (m), the same coefficients
+        but in harmonics of ``2/T``: the height repeats every stroke, so it
+        is continuous at the switches and equal in both strokes.
     """
 
     period: float
     u: np.ndarray
     v: np.ndarray
     steer: np.ndarray
+    height: np.ndarray | None = None
 
     @property
     def n_harmonics(self) -> int:
@@ -312,12 +361,18 @@ class FourierPattern:
     def series(self, name: str, shift: float = 0.0, sign: float = 1.0) -> FourierSeries:
         c = np.asarray(getattr(self, name), float) * sign
         H = self.n_harmonics
-        return FourierSeries(c0=c[0], c1=0.0, a=c[1:H + 1], b=c[H + 1:], period=self.period,
+        period = self.period / 2 if name == "height" else self.period
+        return FourierSeries(c0=c[0], c1=0.0, a=c[1:H + 1], b=c[H + 1:], period=period,
                              t_ref=shift, window=(0.0, self.period))
 
+    @property
+    def names(self) -> tuple:
+        """The coordinates this pattern carries."""
+        return ("u", "v", "steer") + (("height",) if self.height is not None else ())
+
     def evaluate(self, t, deriv: int = 0) -> dict:
-        """Left leg ``u, v, steer`` (or a derivative) at times ``t`` (s), each shape (n,)."""
-        return {k: self.series(k)(t, deriv) for k in ("u", "v", "steer")}
+        """Left leg ``u, v, steer`` (and ``height``) or a derivative at times ``t`` (s), each shape (n,)."""
+        return {k: self.series(k)(t, deriv) for k in self.names}
 
     def with_harmonics(self, H: int) -> "FourierPattern":
         """Same pattern truncated or zero-padded to ``H`` harmonics."""
@@ -328,7 +383,8 @@ class FourierPattern:
             k = min(H, h0)
             a[:k], b[:k] = c[1:1 + k], c[1 + h0:1 + h0 + k]
             return np.concatenate([[c[0]], a, b])
-        return FourierPattern(self.period, conv(self.u), conv(self.v), conv(self.steer))
+        return FourierPattern(self.period, conv(self.u), conv(self.v), conv(self.steer),
+                              None if self.height is None else conv(self.height))
 
     def inputs(self, time, initial_state) -> ThreeMassInputs:
         """Model inputs on ``time`` within one left stroke ``[0, T/2]`` (left skate active)."""
@@ -341,11 +397,21 @@ class FourierPattern:
                                 for k in ("u", "v", "steer")))
         return ThreeMassInputs(time=time, schedule=sched, legs={"l": left, "r": right},
                                initial_state=np.asarray(initial_state, float),
-                               lean={"l": None, "r": None}, notes={"source": "optimal pattern"})
+                               lean={"l": None, "r": None}, notes={"source": "optimal pattern"},
+                               vertical=self.vertical(breaks, 1))
+
+    def vertical(self, breaks, n_pieces: int) -> dict:
+        """``{"z": PiecewiseSeries}`` of the body height for two-mass-3d inputs (empty without height)."""
+        if self.height is None:
+            return {}
+        return {"z": PiecewiseSeries(breaks, (self.series("height"),) * n_pieces)}
 
     def to_dict(self) -> dict:
-        return {"period": float(self.period), "u": np.asarray(self.u).tolist(),
-                "v": np.asarray(self.v).tolist(), "steer": np.asarray(self.steer).tolist()}
+        out = {"period": float(self.period), "u": np.asarray(self.u).tolist(),
+               "v": np.asarray(self.v).tolist(), "steer": np.asarray(self.steer).tolist()}
+        if self.height is not None:
+            out["height"] = np.asarray(self.height).tolist()
+        return out
 
 
 @dataclass(frozen=True)
@@ -354,8 +420,10 @@ class OptimalProblem:
 
     Parameters
     ----------
-    params : ThreeMassParams
-        The skater (mass kg, alpha, k1 N s^2/m^2, mu, g).
+    params : ThreeMassParams or TwoMassParams
+        The skater (mass kg, alpha or eta, k1 N s^2/m^2, mu, g); the type
+        chooses the model (three-mass-2d or two-mass-3d, whose pattern must
+        carry a height).
     limits : OptimalLimits
     settings : OptimalSettings
     initial : FourierPattern

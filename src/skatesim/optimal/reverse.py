@@ -11,13 +11,13 @@ the positive mechanical power of both legs plus any positive touchdown work
 (``power_positive`` of :func:`nlp_casadi.build_nlp`), eq. 28 of the active
 leg, and eq. 28 of eq. 29 (the average of ``F_T dv/dt``). The first is the
 aerobic cost, but at the forward optimum the eq. 29 measure binds too; with
-``power_positive`` alone as the objective the minimiser trades it away (at
-the coarse 300 W optimum: 299.1 W of positive power, but 376 W of eq. 29,
-so the technique would break the forward problem's limit at that power). So
-the power is an extra decision variable ``P`` bounding all three, the
-epigraph form of minimising their maximum: the forward graph with its
-power parameter replaced by ``P``, one more row ``speed - target >= 0``,
-and the objective ``P / 100 W + regularization``.
+``power_positive`` alone as the objective the minimiser trades it away
+(coarse settings, target = the 300 W optimum's speed: 299.1 W of positive
+power but 376 W by eq. 29, a technique the forward problem rejects at
+299.1 W). So the power is an extra decision variable ``P`` bounding
+all three, the epigraph form of minimising their maximum: the forward graph
+with its power parameter replaced by ``P``, one more row
+``speed - target >= 0``, and the objective ``P / 100 W + regularization``.
 """
 
 from __future__ import annotations
@@ -32,9 +32,9 @@ import numpy as np
 from ..errors import ParameterError, SkatesimError
 from .nlp_casadi import _bounds, _ipopt_options, _key, _require, _solver, _SOLVERS
 from .problem import OptimalProblem, OptimalSettings, default_limits
-from .run import (LIMIT_SOURCES, _json_default, _params_and_initial, active_constraints, check_constraints, resimulate,
-                  switch_work_per_switch, technique_metrics)
-from .transcription import Layout, evaluate, initial_vector
+from .run import (LIMIT_SOURCES, _json_default, _params_and_initial, active_constraints, check_constraints,
+                  resimulate, switch_work_per_switch, technique_metrics)
+from .transcription import Layout, _violation, evaluate, initial_vector, layout_for
 
 try:  # optional dependency, as in nlp_casadi
     import casadi as ca
@@ -102,10 +102,6 @@ def _needed_power(detail) -> float:
     return float(max(detail["power_positive"], detail["power_active"], detail["power_eq29_avg"]))
 
 
-def _violation(ev) -> float:
-    return max(float(np.max(np.abs(ev.eq))) if ev.eq.size else 0.0, float(max(0.0, -np.min(ev.ineq))))
-
-
 def _with_power(problem, power):
     return replace(problem, limits=replace(problem.limits, power_avg=float(power)))
 
@@ -142,7 +138,8 @@ def min_power(problem, layout: Layout, z0, target_speed: float, *, feasibility_t
         ``evaluation`` (:class:`~transcription.Evaluation` with
         ``power_avg = power``), ``problem`` (that problem), ``status``,
         ``converged``, ``iterations``, ``seconds`` (s, solve and
-        recomputation) and ``build_seconds`` (s, 0 once cached).
+        recomputation) and ``build_seconds`` (s, the time it took to build
+        the solver, reported again when it comes from the cache).
 
     Raises
     ------
@@ -174,7 +171,7 @@ def min_power(problem, layout: Layout, z0, target_speed: float, *, feasibility_t
     power = _needed_power(d0)
     prob_p = replace(problem, limits=replace(problem.limits, power_avg=power)) if power > 0 else problem
     ev = evaluate(prob_p, z, layout)
-    viol = max(float(np.max(np.abs(ev.eq))) if ev.eq.size else 0.0, float(max(0.0, -np.min(ev.ineq))))
+    viol = _violation(ev)
     if status in _INFEASIBLE or not (viol <= feasibility_tol and ev.speed >= float(target_speed) - 1e-6
                                      and math.isfinite(power) and power > 0):
         raise SkatesimError(
@@ -194,8 +191,9 @@ def min_power(problem, layout: Layout, z0, target_speed: float, *, feasibility_t
 def drag_limited_power(params, speed: float) -> float:
     """Power that air drag and ice friction take at a steady ``speed`` (m/s): ``k1 v^3 + mu m g v``, W.
 
-    The least aerobic power of any technique at that mean speed (speed
-    fluctuations and every other loss only add to it).
+    A reference for the least aerobic power at that mean speed, not a strict
+    bound: the ice friction acts only over the skates' gliding distance
+    (see :func:`skatesim.optimal.run.drag_limited_speed`).
     """
     v = float(speed)
     return float(params.k1 * v**3 + params.mu * params.mass * params.g * v)
@@ -223,7 +221,8 @@ def run_min_power(trial_or_params, *, target_speed: float, model: str = "three-m
     target_speed : float
         Steady mean forward speed to hold, m/s.
     model : str
-        Only ``"three-mass-2d"``.
+        As for :func:`run_optimize` (``"three-mass-2d"``; the reverse problem
+        is tested on it only).
     settings : OptimalSettings, optional
         ``solver`` is ignored (the reverse problem needs IPOPT), as is
         ``near_optimal``.
@@ -266,7 +265,7 @@ def run_min_power(trial_or_params, *, target_speed: float, model: str = "three-m
                                                           initial_speed)
     lim = default_limits(params, POWER_PLACEHOLDER, height=height, **(limits or {}))
     prob = OptimalProblem(params=params, limits=lim, initial=pat, initial_velocity=v0, settings=settings)
-    layout = Layout(settings.n_harmonics, settings.n_intervals)
+    layout = layout_for(prob)
     sol = min_power(prob, layout, initial_vector(prob, layout), target)
     power = sol["power"]
     res, speed_resim = resimulate(sol["pattern"], sol["velocity"], params, settings)
@@ -325,9 +324,10 @@ def format_min_power(summary: dict) -> str:
     s = summary
     active = [k for k, v in s["active_constraints"].items() if v["active"] and k != "power_avg"]
     worst = {k: v for k, v in s["violations"].items() if v > 0}
-    lines = [f"least average power for {s['target_speed']:.3f} m/s (three-mass-2d, mass {s['params']['mass']:g} kg):",
-             f"  power {s['power_min']:.1f} W (drag and friction alone at this speed: {s['power_drag_limit']:.1f} W, "
-             f"ratio {s['power_min_over_drag_limit']:.3f})",
+    lines = [f"least average power for {s['target_speed']:.3f} m/s ({s['model']}, mass {s['params']['mass']:g} kg):",
+             f"  power {s['power_min']:.1f} W (positive leg power {s['power_positive']:.1f} W, eq. 29 "
+             f"{s['power_avg_eq29']:.1f} W); drag and friction alone at this speed {s['power_drag_limit']:.1f} W "
+             f"(ratio {s['power_min_over_drag_limit']:.3f})",
              f"  speed {s['speed_optimal']:.4f} m/s optimum, {s['speed_resimulated']:.4f} m/s re-simulated; "
              f"stroke time {s['stroke_time']:.3f} s",
              f"  other active constraints: {', '.join(active) if active else 'none'}",

@@ -18,7 +18,7 @@ from ..physiology import max_power_at
 from ..signals.fourier import PiecewiseSeries
 from .initial import pattern_from_trial, pattern_from_virtual, periodic_velocity
 from .problem import LIMIT_DEFAULTS, OptimalProblem, OptimalSettings, default_limits
-from .transcription import Layout, solve
+from .transcription import layout_for, solve, vertical_terms
 
 __all__ = ["resimulate", "check_constraints", "run_optimize", "write_optimize", "power_sweep", "parse_sweep",
            "technique_metrics", "format_optimize", "drag_limited_speed", "active_constraints", "near_optimal"]
@@ -39,7 +39,8 @@ def _pair_inputs(pattern, time, velocity, n_pairs):
                                  for k in ("u", "v", "steer")))}
     return ThreeMassInputs(time=time, schedule=sched, legs=legs,
                            initial_state=np.array([0.0, 0.0, velocity[0], velocity[1]]),
-                           lean={"l": None, "r": None}, notes={"source": "optimal pattern"})
+                           lean={"l": None, "r": None}, notes={"source": "optimal pattern"},
+                           vertical=pattern.vertical(sched.breaks, n))
 
 
 def resimulate(pattern, velocity, params, settings: OptimalSettings):
@@ -58,7 +59,12 @@ def resimulate(pattern, velocity, params, settings: OptimalSettings):
     T = pattern.period
     n = settings.n_steps * settings.resim_substeps * 2 * settings.resim_pairs
     t = np.linspace(0.0, T * settings.resim_pairs, n + 1)
-    res = simulate(_pair_inputs(pattern, t, velocity, settings.resim_pairs), params, initial="given")
+    inputs = _pair_inputs(pattern, t, velocity, settings.resim_pairs)
+    if pattern.height is not None:
+        from ..models import two_mass_3d
+        res = two_mass_3d.simulate(inputs, params, initial="given")
+    else:
+        res = simulate(inputs, params, initial="given")
     i0 = int(np.argmin(np.abs(t - T * (settings.resim_pairs - 1))))
     x = res.columns["body_x"]
     return res, float((x[-1] - x[i0]) / (t[-1] - t[i0]))
@@ -73,7 +79,8 @@ def _push_from_table(df, side, params):
     section 3.5); the push is its component along the blade's outward
     normal. An independent recomputation of the NLP's ``F_push``/``w_push``.
     """
-    m_s = params.alpha * params.mass / 2.0
+    three = hasattr(params, "alpha")
+    m_s = params.alpha * params.mass / 2.0 if three else params.eta * params.mass
     psi = df[f"skate_{side}_steer"].to_numpy()
     sign = 1.0 if side == "l" else -1.0
     n_out = np.stack([-np.sin(psi), np.cos(psi)]) * sign          # outward normal of the blade
@@ -81,11 +88,15 @@ def _push_from_table(df, side, params):
     v_s = np.stack([df[f"skate_{side}_vx"].to_numpy(), df[f"skate_{side}_vy"].to_numpy()])
     a_s = np.stack([df[f"skate_{side}_ax"].to_numpy(), df[f"skate_{side}_ay"].to_numpy()])
     F_ice = -df[f"skate_{side}_force_lateral"].to_numpy() * n_out + df[f"skate_{side}_force_friction"].to_numpy() * e_f
-    F_air = -(m_s / params.mass) * params.k1 * np.hypot(*v_s) * v_s
+    # three-mass: the skate carries its mass share of the drag; two-mass: all drag on the body.
+    F_air = -(m_s / params.mass) * params.k1 * np.hypot(*v_s) * v_s if three else 0.0
     F_leg = m_s * a_s - F_ice - F_air
     v_rel = v_s - np.stack([df["body_vx"].to_numpy(), df["body_vy"].to_numpy()])
-    com = ((1 - params.alpha) * np.stack([df["body_x"], df["body_y"]])
-           + params.alpha / 2 * (np.stack([df["skate_l_x"], df["skate_l_y"]]) + np.stack([df["skate_r_x"], df["skate_r_y"]])))
+    skates = {k: np.stack([df[f"skate_{k}_x"], df[f"skate_{k}_y"]]) for k in "lr"}
+    if three:
+        com = (1 - params.alpha) * np.stack([df["body_x"], df["body_y"]]) + params.alpha / 2 * (skates["l"] + skates["r"])
+    else:   # only the active skate carries mass
+        com = (1 - params.eta) * np.stack([df["body_x"], df["body_y"]]) + params.eta * skates[side]
     d_com = ((np.stack([df[f"skate_{side}_x"], df[f"skate_{side}_y"]]) - com) * n_out).sum(axis=0)
     return (F_leg * n_out).sum(axis=0), (v_rel * n_out).sum(axis=0), d_com
 
@@ -133,10 +144,22 @@ def check_constraints(df: pd.DataFrame, pattern, limits, params, *, switch_work:
     out["input_mismatch_m"] = float(max(np.max(np.abs(df[f"v_{s}"].to_numpy() - pattern.series("v", shift[s])(t)))
                                         for s in "lr"))
     push = {s: _push_from_table(df, s, params) for s in "lr"}
-    mg = params.mass * params.g
-    worst_fv, worst_avg, worst_bal = 0.0, 0.0, 0.0
     active = df["active"].astype(str).to_numpy()
-    P_pos = np.maximum(df["leg_power_l"].to_numpy(), 0.0) + np.maximum(df["leg_power_r"].to_numpy(), 0.0)
+    if pattern.height is not None:
+        # The vertical quantities from the table's body height and its derivatives.
+        Pz, F_z, z_com = vertical_terms(params, df["body_z"].to_numpy(), df["body_vz"].to_numpy(),
+                                        df["body_az"].to_numpy())
+        leg3 = max(float(np.max(np.sqrt(df[f"u_{s}"] ** 2 + df[f"v_{s}"] ** 2 + df["body_z"] ** 2)[active == s]))
+                   for s in "lr")
+        out["leg_length_m"] = max(0.0, leg3 - limits.leg_length)
+        out["height_m"] = float(max(0.0, limits.height_min - df["body_z"].min(),
+                                    df["body_z"].max() - limits.height_max))
+    else:
+        Pz = np.zeros(t.shape)
+        F_z, z_com = np.full(t.shape, params.mass * params.g), np.full(t.shape, limits.com_height)
+    worst_fv, worst_avg, worst_bal = 0.0, 0.0, 0.0
+    P_act = {s: df[f"leg_power_{s}"].to_numpy() + np.where(active == s, Pz, 0.0) for s in "lr"}
+    P_pos = np.maximum(P_act["l"], 0.0) + np.maximum(P_act["r"], 0.0)
     k_strokes = int(round((t[-1] - t[0]) / (T / 2)))
     for k in range(k_strokes):
         side = "l" if k % 2 == 0 else "r"
@@ -150,10 +173,10 @@ def check_constraints(df: pd.DataFrame, pattern, limits, params, *, switch_work:
             excess = F_push * w_push - max_power_at(w_push, limits.force_velocity)
             worst_fv = max(worst_fv, float(np.max(excess[moving])))
         F_T = df[f"skate_{side}_force_lateral"].to_numpy()[sel]
-        worst_bal = max(worst_bal, float(np.max(np.abs(F_T) - mg * d_com / limits.com_height)))
+        worst_bal = max(worst_bal, float(np.max(np.abs(F_T) - F_z[sel] * d_com / z_com[sel])))
         dur = ts[-1] - ts[0]
         p_positive = (np.trapezoid(P_pos[sel], ts) + max(switch_work, 0.0)) / dur
-        p_active = np.trapezoid(df[f"leg_power_{side}"].to_numpy()[sel], ts) / dur
+        p_active = np.trapezoid(P_act[side][sel], ts) / dur
         worst_avg = max(worst_avg, p_positive - limits.power_avg, p_active - limits.power_avg)
     # Propulsion by the push only: no energy added at a touchdown, no net work of the recovery leg.
     out["touchdown_work_J"] = max(0.0, float(switch_work))
@@ -181,40 +204,35 @@ def check_constraints(df: pd.DataFrame, pattern, limits, params, *, switch_work:
     return out
 
 
-def power_per_stroke(df: pd.DataFrame) -> list:
-    """Average powers of every complete stroke of a results table, W.
+def power_per_stroke(df: pd.DataFrame, stroke_time: float) -> list:
+    """Average powers of every stroke of a re-simulated table, W.
 
-    A stroke is a run of samples with the same active skate. Per stroke:
+    The table starts at a switch to the left skate and its strokes last
+    ``stroke_time`` (s) each, alternating left and right. Per stroke:
     ``side``, ``t_start`` and ``duration`` (s), ``power_positive`` (positive
-    work of both legs per stroke time; touchdown work not included),
-    ``power_active`` (eq. 28 of the active leg's power) and ``power_eq29``
-    (eq. 28 of eq. 29, ``F_T v'`` with ``v'`` from the table).
+    horizontal work of both legs per stroke time; touchdown and vertical
+    work not included), ``power_active`` (eq. 28 of the active leg's
+    horizontal power) and ``power_eq29`` (eq. 28 of eq. 29, ``F_T v'`` with
+    ``v'`` from the table).
     """
     t = df["time"].to_numpy()
-    active = df["active"].astype(str).to_numpy()
-    edges = np.flatnonzero(active[1:] != active[:-1]) + 1
-    bounds = np.concatenate([[0], edges, [t.size]])
     P_pos = np.maximum(df["leg_power_l"].to_numpy(), 0.0) + np.maximum(df["leg_power_r"].to_numpy(), 0.0)
     rows = []
-    for a, b in zip(bounds[:-1], bounds[1:]):
-        if b - a < 3 or active[a] not in ("l", "r"):
+    eps = 1e-9 * max(stroke_time, 1.0)
+    for k in range(int(round((t[-1] - t[0]) / stroke_time))):
+        a, b = t[0] + k * stroke_time, t[0] + (k + 1) * stroke_time
+        sel = (t >= a - eps) & (t <= b + eps)
+        if sel.sum() < 3:
             continue
-        side = active[a]
-        # The switch sample (first of the next stroke) closes this one; its forces are already
-        # the next stroke's, so the last interval is integrated with this stroke's last value.
-        ts = t[a:min(b + 1, t.size)]
-        k = b - a
-
-        def avg(x):
-            x = np.asarray(x, float)[a:a + k]
-            x = np.append(x, x[-1]) if ts.size > k else x
-            return float(np.trapezoid(x, ts) / (ts[-1] - ts[0]))
-
-        v = df[f"v_{side}"].to_numpy()[a:b]
-        F = df[f"skate_{side}_force_lateral"].to_numpy()[a:b]
-        rows.append({"side": side, "t_start": float(ts[0]), "duration": float(ts[-1] - ts[0]),
-                     "power_positive": avg(P_pos), "power_active": avg(df[f"leg_power_{side}"].to_numpy()),
-                     "power_eq29": avg(np.concatenate([np.zeros(a), F * np.gradient(v, t[a:b])]))})
+        side = "l" if k % 2 == 0 else "r"
+        ts = t[sel]
+        dur = ts[-1] - ts[0]
+        v = df[f"v_{side}"].to_numpy()[sel]
+        F = df[f"skate_{side}_force_lateral"].to_numpy()[sel]
+        rows.append({"side": side, "t_start": float(ts[0]), "duration": float(dur),
+                     "power_positive": float(np.trapezoid(P_pos[sel], ts) / dur),
+                     "power_active": float(np.trapezoid(df[f"leg_power_{side}"].to_numpy()[sel], ts) / dur),
+                     "power_eq29": float(np.trapezoid(F * np.gradient(v, ts), ts) / dur)})
     return rows
 
 
@@ -224,17 +242,40 @@ def switch_work_per_switch(res) -> float:
     return float(res.energy["switch_loss"] + res.energy["input_jump"]) / n
 
 
+MODELS = ("three-mass-2d", "two-mass-3d")
+
+
 def _params_and_initial(trial_or_params, model, overrides, settings, speed):
-    if model != "three-mass-2d":
-        raise ParameterError(f"optimize supports only model three-mass-2d, got {model!r}")
-    if isinstance(trial_or_params, ThreeMassParams):
+    from ..models import two_mass_3d
+    if model not in MODELS:
+        raise ParameterError(f"optimize supports the models {', '.join(MODELS)}, got {model!r}")
+    three_d = model == "two-mass-3d"
+    kind = two_mass_3d.TwoMassParams if three_d else ThreeMassParams
+    if isinstance(trial_or_params, (ThreeMassParams, two_mass_3d.TwoMassParams)):
+        if not isinstance(trial_or_params, kind):
+            raise ParameterError(f"model {model} needs {kind.__name__}, got {type(trial_or_params).__name__}")
         params = trial_or_params if not overrides else replace(trial_or_params, **overrides)
-        pat, v = pattern_from_virtual(params, speed=speed)
+        # The virtual skater is a three-mass one: its horizontal pattern is the start for both models.
+        pat, v = pattern_from_virtual(ThreeMassParams(mass=params.mass, k1=params.k1, mu=params.mu, g=params.g)
+                                      if three_d else params, speed=speed)
         source = f"virtual skater steady_pattern at {speed} m/s"
+        if three_d:
+            H = (len(pat.u) - 1) // 2
+            z0 = np.zeros(2 * H + 1)
+            # Mid-range of the default body-height bounds of a 1.80 m skater.
+            z0[0] = 0.5 * (LIMIT_DEFAULTS["height_min_per_height"]["value"]
+                           + LIMIT_DEFAULTS["height_max_per_height"]["value"]) * LIMIT_DEFAULTS["height"]["value"]
+            pat = replace(pat, height=z0)
+            source += f", constant body height {z0[0]:.3f} m"
     else:
-        params, _ = resolve_params(overrides, trial_or_params.metadata)
-        pat, v = pattern_from_trial(trial_or_params, n_harmonics=settings.n_harmonics)
-        source = "trial (leg extensions folded into one symmetric stroke pair)"
+        if three_d:
+            params, _ = two_mass_3d.resolve_params(overrides, trial_or_params.metadata)
+            trial_or_params.require(*two_mass_3d.REQUIRED_SIGNALS, model=model)
+        else:
+            params, _ = resolve_params(overrides, trial_or_params.metadata)
+        pat, v = pattern_from_trial(trial_or_params, n_harmonics=settings.n_harmonics, height=three_d)
+        source = ("trial (leg extensions" + (" and body height" if three_d else "")
+                  + " folded into one symmetric stroke pair)")
     pat = pat.with_harmonics(settings.n_harmonics)
     v, speed0 = periodic_velocity(pat, params, v, settings.n_steps)
     return params, pat, v, speed0, source
@@ -271,7 +312,7 @@ def near_optimal(prob, sol) -> dict | None:
     if s.near_optimal <= 0 or s.solver != "ipopt":
         return None
     from .nlp_casadi import near_optimal_range
-    layout = Layout(s.n_harmonics, s.n_intervals)
+    layout = layout_for(prob)
     r = near_optimal_range(prob, layout, sol.z, sol.speed, s.near_optimal)
     out = {"fraction": s.near_optimal, "speed_threshold": (1 - s.near_optimal) * sol.speed,
            "seconds": r["seconds"]}
@@ -292,7 +333,8 @@ def active_constraints(evaluation, tol: float = 1e-3) -> dict:
     from .transcription import CSCALE
     scale = {"power_avg": ("power", "W"), "power_max": ("force", "N"), "leg_max": ("leg", "m"),
              "leg_min": ("leg", "m"), "v_min": ("leg", "m"), "steer_rate": ("steer_rate", "rad/s"),
-             "balance": ("force", "N"), "propulsion": ("work", "J")}
+             "balance": ("force", "N"), "propulsion": ("work", "J"), "leg_length": ("leg", "m"),
+             "height": ("leg", "m")}
     out = {}
     for name, g in evaluation.groups.items():
         key, unit = scale[name]
@@ -373,8 +415,11 @@ def power_sweep(params, pattern, v0, speed0, powers, settings, limit_kw=None, he
 def drag_limited_speed(params, power: float) -> float:
     """Speed at which air drag and ice friction take exactly ``power`` (W): ``k1 v^3 + mu m g v = P``, m/s.
 
-    The upper bound of any technique's mean speed at that mechanical power
-    when no energy is lost elsewhere (and speed fluctuations are neglected).
+    A reference, not a strict bound: the friction acts over the distance the
+    skates glide, which is shorter than the body's when a skate is set down
+    ahead of where the other was lifted (the two-mass model's skate point
+    jumps forward at every switch). The strict bound is the air drag alone,
+    ``k1 v^3 <= P`` (drag acts on masses that move on average with the body).
     """
     roots = np.roots([params.k1, 0.0, params.mu * params.mass * params.g, -float(power)])
     return float(max(r.real for r in roots if abs(r.imag) < 1e-9))
@@ -448,12 +493,16 @@ def run_optimize(trial_or_params, *, model: str = "three-mass-2d", power_avg: fl
     lim = default_limits(params, power_avg, height=height, **(limits or {}))
     prob, sol, res, df, speed_resim, viol, viol_grid, spread = _solve_one(params, pat, v0, speed0, lim, settings)
     init_res, _ = resimulate(pat, v0, params, settings)
+    # Whether the initial pattern keeps the limits: only then must the optimum be at least as fast.
+    from .transcription import _violation, evaluate, initial_vector
+    lay = layout_for(prob)
+    initial_feasible = bool(_violation(evaluate(prob, initial_vector(prob, lay), lay)) <= 1e-6)
     d = sol.evaluation.detail
     sweep_rows = (power_sweep(params, pat, v0, speed0, sweep, settings, limits, height, show_progress)
                   if sweep else [])
     summary = {
         "model": model, "initial_source": source,
-        "params": {k: getattr(params, k) for k in ("mass", "alpha", "k1", "mu", "g")},
+        "params": {k: getattr(params, k) for k in ("mass", "alpha", "eta", "k1", "mu", "g") if hasattr(params, k)},
         "limits": lim.describe(), "limit_sources": LIMIT_SOURCES,
         "assumptions": ASSUMPTIONS,
         "settings": {k: (list(v) if isinstance(v, tuple) else v) for k, v in settings.__dict__.items()},
@@ -465,7 +514,9 @@ def run_optimize(trial_or_params, *, model: str = "three-mass-2d", power_avg: fl
         "power_avg_net": float(d["power_total"]), "power_avg_active_leg": float(d["power_active"]),
         "power_avg_eq29": float(d["power_eq29_avg"]), "switch_work_per_stroke": float(d["switch_dT"]),
         "active_constraints": active_constraints(sol.evaluation),
-        "power_per_stroke": {"optimal": power_per_stroke(df), "initial": power_per_stroke(init_res.to_pandas())},
+        "power_per_stroke": {"optimal": power_per_stroke(df, sol.pattern.period / 2),
+                             "initial": power_per_stroke(init_res.to_pandas(), pat.period / 2)},
+        "initial_feasible": initial_feasible,
         "near_optimal": ({k: v for k, v in spread.items()} if spread else None),
         "stroke_time": sol.pattern.period / 2, "period": sol.pattern.period,
         "violations": viol,
@@ -476,7 +527,7 @@ def run_optimize(trial_or_params, *, model: str = "three-mass-2d", power_avg: fl
                               else "multiple shooting, SciPy SLSQP, forward-difference Jacobian (batched RK4)"),
                    "success": sol.success, "message": sol.message, "starts": sol.starts,
                    "seconds": sol.seconds, "build_seconds": sol.build_seconds,
-                   "n_variables": Layout(settings.n_harmonics, settings.n_intervals).size},
+                   "n_variables": layout_for(prob).size},
         "technique": technique_metrics(sol.pattern),
         "pattern_optimal": sol.pattern.to_dict(), "pattern_initial": pat.to_dict(),
         "velocity_optimal": sol.velocity.tolist(), "sweep": sweep_rows,
@@ -491,7 +542,8 @@ def run_optimize(trial_or_params, *, model: str = "three-mass-2d", power_avg: fl
 
 #: Where each limit's default comes from (printed with the value; see problem.LIMIT_DEFAULTS).
 LIMIT_SOURCES = {"leg_max": LIMIT_DEFAULTS["leg_max_per_height"]["source"],
-                 "com_height": LIMIT_DEFAULTS["com_height_per_height"]["source"],
+                 **{k: LIMIT_DEFAULTS[f"{k}_per_height"]["source"]
+                    for k in ("com_height", "leg_length", "height_min", "height_max")},
                  **{k: LIMIT_DEFAULTS[k]["source"] for k in ("leg_min", "v_min", "steer_rate_max")},
                  "force_velocity": (f"f0: {LIMIT_DEFAULTS['f0_per_kg']['source']}; vmax: "
                                     f"{LIMIT_DEFAULTS['vmax']['source']}"),
@@ -513,11 +565,13 @@ ASSUMPTIONS = [
 def format_optimize(s: dict, name: str = "") -> str:
     """Plain-text summary of :func:`run_optimize`'s summary (limits with their sources included)."""
     lines = [f"optimal technique{f' for {name!r}' if name else ''} at {s['power_avg_limit']:g} W "
-             f"(three-mass-2d, mass {s['params']['mass']:g} kg, k1 {s['params']['k1']:g} N s^2/m^2, "
+             f"({s['model']}, mass {s['params']['mass']:g} kg, k1 {s['params']['k1']:g} N s^2/m^2, "
              f"mu {s['params']['mu']:g}):",
              f"  mean speed {s['speed_initial']:.3f} m/s (initial pattern) -> {s['speed_optimal']:.3f} m/s "
              f"(optimum, {100 * s['speed_gain_relative']:+.1f} %), {s['speed_resimulated']:.3f} m/s re-simulated; "
-             f"drag limit at this power {s['speed_drag_limit']:.3f} m/s",
+             f"drag limit at this power {s['speed_drag_limit']:.3f} m/s"
+             + ("" if s.get("initial_feasible", True) else
+                "; the initial pattern breaks the limits, so its speed is no lower bound"),
              f"  stroke time {s['stroke_time']:.3f} s; positive power {s['power_avg']:.1f} W "
              f"(active leg net {s['power_avg_active_leg']:.1f} W)"]
     if s.get("near_optimal"):
@@ -549,9 +603,11 @@ def write_optimize(result: dict, out_dir) -> None:
             ("Forces and power", of.fig_forces_power(result["results"], result["initial"]),
              "lateral ice force and leg power of the active leg")]
     if result["sweep"]:
-        figs.append(("Power sweep", of.fig_sweep(result["sweep"]),
+        bounds = [b / 2 for b in s["settings"]["period_bounds"]]
+        figs.append(("Power sweep", of.fig_sweep(result["sweep"], bounds),
                      "speed against average power; band: stroke times of techniques within "
-                     f"{100 * s['settings']['near_optimal']:g} % of the best speed"))
+                     f"{100 * s['settings']['near_optimal']:g} % of the best speed (dotted: the stroke-time "
+                     "bounds)"))
     pngs = [(title, figure_png(fig), cap) for title, fig, cap in figs]
     rows = [[k, s[k]] for k in ("speed_initial", "speed_optimal", "speed_resimulated", "speed_gain",
                                 "speed_drag_limit", "power_avg", "power_avg_net", "power_avg_active_leg",

@@ -36,13 +36,13 @@ from scipy.optimize import minimize
 
 from ..errors import SkatesimError
 from ..models import three_mass_equations as eqs
-from ..models.three_mass_2d import _param_tuple, simulate
+from ..models.three_mass_2d import _param_tuple, layout_of, simulate
 from .problem import FourierPattern, OptimalProblem
 
 __all__ = ["Layout", "Evaluation", "evaluate", "solve", "SolveResult"]
 
 #: Scale of each variable group (scaled variable = physical / scale).
-SCALES = {"u": 0.05, "v": 0.05, "steer": 0.02, "period": 0.1, "velocity": 1.0}
+SCALES = {"u": 0.05, "v": 0.05, "steer": 0.02, "height": 0.02, "period": 0.1, "velocity": 1.0}
 #: Scales of the constraint groups (constraint / scale).
 CSCALE = {"defect": 0.1, "power": 100.0, "force": 100.0, "leg": 0.05, "steer_rate": 0.5, "work": 10.0}
 
@@ -65,34 +65,57 @@ class Layout:
 
     H: int
     K: int
+    height: bool = False
 
     @property
     def nc(self) -> int:
         return 2 * self.H + 1
 
     @property
+    def names(self) -> tuple:
+        """Coordinates in the decision vector, in order."""
+        return ("u", "v", "steer") + (("height",) if self.height else ())
+
+    @property
+    def ip(self) -> int:
+        """Index of the period T."""
+        return len(self.names) * self.nc
+
+    @property
     def size(self) -> int:
-        return 3 * self.nc + 1 + 2 * self.K
+        return self.ip + 1 + 2 * self.K
 
     def scale_vector(self) -> np.ndarray:
         # Harmonic k scaled by 1/k^2, so that every scaled coefficient moves the
         # skate accelerations (which the forces follow) by a similar amount.
         k = np.arange(1, self.H + 1, dtype=float)
         w = np.concatenate([[1.0], 1.0 / k**2, 1.0 / k**2])
-        return np.concatenate([SCALES["u"] * w, SCALES["v"] * w,
-                               SCALES["steer"] * w, [SCALES["period"]],
-                               np.full(2 * self.K, SCALES["velocity"])])
+        return np.concatenate([SCALES[name] * w for name in self.names]
+                              + [[SCALES["period"]], np.full(2 * self.K, SCALES["velocity"])])
+
+    def coefficients(self, x):
+        """The coefficient blocks of an unscaled vector (NumPy rows or CasADi), by name."""
+        n = self.nc
+        if isinstance(x, np.ndarray) and x.ndim == 2:
+            return {name: x[:, i * n:(i + 1) * n] for i, name in enumerate(self.names)}
+        return {name: x[i * n:(i + 1) * n] for i, name in enumerate(self.names)}
 
     def pack(self, pattern: FourierPattern, velocities: np.ndarray) -> np.ndarray:
-        x = np.concatenate([pattern.u, pattern.v, pattern.steer, [pattern.period],
-                            np.asarray(velocities, float).reshape(-1)])
+        x = np.concatenate([getattr(pattern, name) for name in self.names]
+                           + [[pattern.period], np.asarray(velocities, float).reshape(-1)])
         return x / self.scale_vector()
 
     def unpack(self, z: np.ndarray) -> tuple[FourierPattern, np.ndarray]:
         x = np.asarray(z, float) * self.scale_vector()
-        n = self.nc
-        pat = FourierPattern(float(x[3 * n]), x[:n].copy(), x[n:2 * n].copy(), x[2 * n:3 * n].copy())
-        return pat, x[3 * n + 1:].reshape(self.K, 2).copy()
+        c = {k: v.copy() for k, v in self.coefficients(x).items()}
+        pat = FourierPattern(float(x[self.ip]), c["u"], c["v"], c["steer"], c.get("height"))
+        return pat, x[self.ip + 1:].reshape(self.K, 2).copy()
+
+
+def layout_for(problem) -> Layout:
+    """The decision-vector layout of a problem (with a height block for two-mass-3d)."""
+    s = problem.settings
+    return Layout(s.n_harmonics, s.n_intervals, height=problem.initial.height is not None)
 
 
 @dataclass
@@ -129,7 +152,8 @@ def switch_projection(pattern: FourierPattern, params, velocity) -> tuple[np.nda
     inp = pattern.inputs(np.array([0.0, T / 2]), [0, 0, 0, 0])
     pre = inp.prescribed(0, np.array([T / 2]))[:, 0]
     vx, vy = float(velocity[0]), float(velocity[1])
-    vxn, vyn, c, dT = eqs.projection_function("r", "math")(0.0, 0.0, vx, -vy, *pre, *_param_tuple(params))
+    vxn, vyn, c, dT = eqs.projection_function("r", "math", layout_of(params))(0.0, 0.0, vx, -vy, *pre,
+                                                                                *_param_tuple(params))
     return np.array([vxn, -vyn]), float(c), float(dT)
 
 
@@ -173,7 +197,7 @@ def _prescribed(Cu, Cv, Cs, T, phase, H):
     return np.array(rows)
 
 
-def integrate_batch(params, Cu, Cv, Cs, T, V, n_steps: int, n_intervals: int) -> dict:
+def integrate_batch(params, Cu, Cv, Cs, T, V, n_steps: int, n_intervals: int, extra_power=None) -> dict:
     """RK4 with projection, batched over techniques and shooting intervals.
 
     The same algorithm as :func:`skatesim.models.three_mass_2d.simulate` on
@@ -195,6 +219,10 @@ def integrate_batch(params, Cu, Cv, Cs, T, V, n_steps: int, n_intervals: int) ->
         Body velocity (project frame, m/s) at the start of each interval.
     n_steps, n_intervals : int
         RK4 steps per stroke and shooting intervals K.
+    extra_power : tuple of ndarray, optional
+        ``(nodes (B, n_steps + 1), mids (B, n_steps))``: power of the active
+        (left) leg that the horizontal equations do not contain (two-mass-3d:
+        the vertical work on the body), W; added to its positive work.
 
     Returns
     -------
@@ -216,8 +244,8 @@ def integrate_batch(params, Cu, Cv, Cs, T, V, n_steps: int, n_intervals: int) ->
     pre_n = _prescribed(Cu, Cv, Cs, T, phase, H)       # (18, B, n+1)
     pre_m = _prescribed(Cu, Cv, Cs, T, mids, H)         # (18, B, n)
     pt = _param_tuple(params)
-    f = eqs.rhs_function("l", "numpy")
-    proj = eqs.projection_function("l", "numpy")
+    f = eqs.rhs_function("l", "numpy", layout_of(params))
+    proj = eqs.projection_function("l", "numpy", layout_of(params))
     h = np.repeat((T / (2.0 * n_steps))[:, None], K, axis=1).reshape(-1)   # (B*K,)
 
     def at(pre, j):  # inputs of every interval at its local step j -> (18, B*K)
@@ -252,7 +280,12 @@ def integrate_batch(params, Cu, Cv, Cs, T, V, n_steps: int, n_intervals: int) ->
         record_mid(1, j, ks[2])
         for i in range(4):
             W[i] = W[i] + dW[i]
-        dWp = positive_work(h, ks, _softplus_power)
+        ex = None
+        if extra_power is not None:
+            idx = np.arange(K) * per + j
+            ex = tuple(a[:, i].reshape(-1) for a, i in ((extra_power[0], idx), (extra_power[1], idx),
+                                                          (extra_power[0], idx + 1)))
+        dWp = positive_work(h, ks, _softplus_power, ex)
         Wpos[0], Wpos[1] = Wpos[0] + dWp[0], Wpos[1] + dWp[1]
         vx, vy, _, _ = proj(x, y, vx, vy, *pb, *pt)
     # The last interval's end state is the end of the stroke.
@@ -266,11 +299,18 @@ def integrate_batch(params, Cu, Cv, Cs, T, V, n_steps: int, n_intervals: int) ->
 
 
 def _switch_batch(params, pre_end, v_end):
-    """Vectorised :func:`switch_projection`: (B, 2) velocities, |c| and dT (B,)."""
+    """Vectorised :func:`switch_projection`: (B, 2) velocities, |c| and the kinetic-energy change (B,).
+
+    The energy change is the projection's plus, in the two-mass layout, the
+    jump from moving the skate mass to the new skate (zero for three-mass),
+    as in ``simulate``'s ``switch_loss + input_jump``.
+    """
     pt = _param_tuple(params)
-    vxn, vyn, c, dT = eqs.projection_function("r", "numpy")(0.0, 0.0, v_end[:, 0], -v_end[:, 1],
-                                                           *pre_end, *pt)
-    return np.stack([vxn, -np.asarray(vyn)], axis=-1), np.asarray(c), np.asarray(dT)
+    lay = layout_of(params)
+    state = (0.0, 0.0, v_end[:, 0], -v_end[:, 1], *pre_end, *pt)
+    vxn, vyn, c, dT = eqs.projection_function("r", "numpy", lay)(*state)
+    jump = eqs.kinetic_energy_function("numpy", lay, "r")(*state) - eqs.kinetic_energy_function("numpy", lay, "l")(*state)
+    return np.stack([vxn, -np.asarray(vyn)], axis=-1), np.asarray(c), np.asarray(dT) + jump
 
 
 def _softplus(x, eps=SOFTPLUS_WIDTH):
@@ -292,27 +332,56 @@ def fv_force(v, fv):
     return fv.a * (fv.vmax - v) / (v + fv.b)
 
 
-def positive_work(h, stages, softplus):
+def positive_work(h, stages, softplus, extra=None):
     """Positive work of each leg over one RK4 step, J: ``[W+_l, W+_r]``.
 
     Simpson's weights of the RK4 stages applied to ``softplus(P_leg)`` (a
     smooth upper bound of ``max(P_leg, 0)`` within ``SOFTPLUS_POWER ln 2``
     W), so that the aerobic limit counts what the muscles produce: negative
     leg work (a leg braking its skate) is not given back. ``softplus`` is
-    the backend's (NumPy or CasADi) version.
+    the backend's (NumPy or CasADi) version. ``extra`` (power at the step's
+    start, midpoint and end, W) is added to the left (active) leg's power
+    before its positive part is taken: the leg is one actuator.
     """
     k1, k2, k3, k4 = stages
-    return [h / 6.0 * (softplus(k1[i]) + 2 * softplus(k2[i]) + 2 * softplus(k3[i]) + softplus(k4[i]))
-            for i in (3, 4)]
+    ea, em, eb = extra if extra is not None else (0.0, 0.0, 0.0)
+    P = [(k1[i], k2[i], k3[i], k4[i]) for i in (3, 4)]
+    P[0] = (P[0][0] + ea, P[0][1] + em, P[0][2] + em, P[0][3] + eb)
+    return [h / 6.0 * (softplus(a) + 2 * softplus(b) + 2 * softplus(c) + softplus(d)) for a, b, c, d in P]
 
 
-def dynamic_groups(lim, params, *, p_active, p_eq29, p_positive, F_push, w_push, F_T, d_com, softplus,
+def vertical_terms(params, z, z_dot, z_ddot):
+    """two-mass-3d vertical quantities with the body height prescribed (seed 001).
+
+    Returns the power of the leg's vertical force on the body
+    ``m_B (g + z'') z'`` (W), the vertical ice force ``F_z = m_B (g + z'') +
+    m_S g`` (N) and the centre-of-mass height ``m_B z / m`` (m; the skate is
+    on the ice, the other skate massless). Plain arithmetic: NumPy or CasADi.
+    """
+    m_B = (1.0 - params.eta) * params.mass
+    load = m_B * (params.g + z_ddot)
+    return load * z_dot, load + params.eta * params.mass * params.g, m_B * z / params.mass
+
+
+def lean_force(lim, params, d_com, vertical=None):
+    """Largest lateral ice force the lean allows, N: ``F_z d_com / z_com``.
+
+    three-mass-2d (``vertical`` None): ``F_z = m g`` and ``z_com =
+    lim.com_height``; two-mass-3d: both from :func:`vertical_terms`.
+    """
+    if vertical is None:
+        return params.mass * params.g * d_com / lim.com_height
+    _, F_z, z_com = vertical
+    return F_z * d_com / z_com
+
+
+def dynamic_groups(lim, params, *, p_active, p_eq29, p_positive, F_push, w_push, F_T, lean, softplus,
                    switch_work, swing_work):
     """The limits that depend on the dynamics (>= 0 when satisfied), for either backend.
 
     ``F_push``, ``w_push``, ``F_T`` (lateral ice force, medial positive) and
-    ``d_com`` are sequences of equal-length arrays (step nodes, then the two
-    midpoint stages).
+    ``lean`` (:func:`lean_force`) are sequences of equal-length arrays (step
+    nodes, then the two midpoint stages).
 
     ``power_avg``: the aerobic power against eq. 28 of the active leg, eq. 28
     of eq. 29 and the positive mechanical power of both legs plus the
@@ -323,13 +392,10 @@ def dynamic_groups(lim, params, *, p_active, p_eq29, p_positive, F_push, w_push,
     push across the blade and ``w_push`` the skate's velocity away from the
     body along it (``v' - u psi'`` in the blade frame); it implies
     ``F_push w_push <= max_power_at(w_push)`` wherever the skate moves away.
-    ``balance`` (N): ``|F_T| <= m g d_com / com_height``. With no vertical
-    motion the ice carries the weight, and the ice force must not point
-    above the centre of mass, so its lateral part is at most the weight
+    ``balance`` (N): ``|F_T| <= lean``. The ice force must not point above
+    the centre of mass, so its lateral part is at most the vertical force
     times the lean's lever arm over the height (docs/optimal.md).
     """
-    mg = params.mass * params.g
-    lean = [mg * d / lim.com_height for d in d_com]
     return {"power_avg": [lim.power_avg - p for p in (p_active, p_eq29, p_positive)],
             "power_max": [fv_force(softplus(w), lim.force_velocity) - F for F, w in zip(F_push, w_push)],
             "balance": [b - F for b, F in zip(lean, F_T)] + [b + F for b, F in zip(lean, F_T)],
@@ -351,11 +417,19 @@ def evaluate_batch(problem: OptimalProblem, Z: np.ndarray, layout: Layout, detai
     Z = np.atleast_2d(Z)
     B = Z.shape[0]
     X = Z * layout.scale_vector()[None, :]
-    n = layout.nc
-    Cu, Cv, Cs = X[:, :n], X[:, n:2 * n], X[:, 2 * n:3 * n]
-    T = X[:, 3 * n]
-    V = X[:, 3 * n + 1:].reshape(B, layout.K, 2)
-    r = integrate_batch(problem.params, Cu, Cv, Cs, T, V, s.n_steps, layout.K)
+    C = layout.coefficients(X)
+    Cu, Cv, Cs = C["u"], C["v"], C["steer"]
+    T = X[:, layout.ip]
+    V = X[:, layout.ip + 1:].reshape(B, layout.K, 2)
+    phase = np.arange(s.n_steps + 1) / (2.0 * s.n_steps)
+    mids = (np.arange(s.n_steps) + 0.5) / (2.0 * s.n_steps)
+    vert = None
+    if layout.height:
+        # The height repeats every stroke: phase of the stroke = 2 t / T.
+        zn, zm = _jets(C["height"], T / 2, 2 * phase, layout.H), _jets(C["height"], T / 2, 2 * mids, layout.H)
+        vert = {"nodes": vertical_terms(problem.params, *zn), "mids": vertical_terms(problem.params, *zm)}
+    r = integrate_batch(problem.params, Cu, Cv, Cs, T, V, s.n_steps, layout.K,
+                        None if vert is None else (vert["nodes"][0], vert["mids"][0]))
     v_plus, c_sw, dT_sw = _switch_batch(problem.params, r["pre_end"], r["v_end"][:, -1])
     defects = [r["v_end"][:, k] - V[:, k + 1] for k in range(layout.K - 1)]
     defects.append(v_plus - V[:, 0] * np.array([1.0, -1.0]))
@@ -375,13 +449,23 @@ def evaluate_batch(problem: OptimalProblem, Z: np.ndarray, layout: Layout, detai
     pg = dynamic_groups(lim, problem.params, p_active=p_active, p_eq29=p_eq29, p_positive=p_positive,
                         F_push=(r["F_push"], *r["F_push_mid"]), w_push=(r["w_push"], *r["w_push_mid"]),
                         F_T=(F_T, -r["lam_mid"][0], -r["lam_mid"][1]),
-                        d_com=(r["d_com"], *r["d_com_mid"]), softplus=_softplus,
-                        switch_work=dT_sw, swing_work=work[1])
+                        lean=[lean_force(lim, problem.params, d, v) for d, v in
+                              zip((r["d_com"], *r["d_com_mid"]),
+                                  (None,) * 3 if vert is None else (vert["nodes"], vert["mids"], vert["mids"]))],
+                        softplus=_softplus, switch_work=dT_sw, swing_work=work[1])
     pc = np.arange(s.n_check) / s.n_check
     b0 = _basis(pc, layout.H, 0).T
     uu, vv = Cu @ b0, Cv @ b0
     ext = np.hypot(uu, vv)
     rate = (Cs @ _basis(pc, layout.H, 1).T) * (2 * np.pi / T)[:, None]
+    if layout.height:
+        stance = pc < 0.5
+        zc = C["height"] @ _basis(np.mod(2 * pc, 1.0), layout.H, 0).T
+        leg3 = np.sqrt(uu[:, stance] ** 2 + vv[:, stance] ** 2 + zc[:, stance] ** 2)
+        three_d = {"leg_length": np.hstack([lim.leg_length - leg3, lim.leg_length - ext]),
+                   "height": np.hstack([zc - lim.height_min, lim.height_max - zc])}
+    else:
+        three_d = {}
     groups = {
         "power_avg": np.column_stack(pg["power_avg"]),
         # At the step nodes and at both midpoint stages: with the nodes alone the
@@ -393,11 +477,13 @@ def evaluate_batch(problem: OptimalProblem, Z: np.ndarray, layout: Layout, detai
         "steer_rate": np.hstack([lim.steer_rate_max - rate, lim.steer_rate_max + rate]),
         "balance": np.hstack(pg["balance"]),
         "propulsion": np.column_stack(pg["propulsion"]),
+        **three_d,
     }
     ineq = np.hstack([groups["power_avg"] / CSCALE["power"], groups["power_max"] / CSCALE["force"],
                       groups["leg_max"] / CSCALE["leg"], groups["leg_min"] / CSCALE["leg"],
                       groups["v_min"] / CSCALE["leg"], groups["steer_rate"] / CSCALE["steer_rate"],
-                      groups["balance"] / CSCALE["force"], groups["propulsion"] / CSCALE["work"]])
+                      groups["balance"] / CSCALE["force"], groups["propulsion"] / CSCALE["work"]]
+                     + [groups[k] / CSCALE["leg"] for k in three_d])
     F = np.hstack([-speed[:, None], defects / CSCALE["defect"], ineq])
     if not detail:
         return F
@@ -488,7 +574,7 @@ def _slsqp(problem, layout, z0, fixed_period=None, feasibility_tol=1e-4):
     scale = layout.scale_vector()
     lo = np.full(layout.size, -np.inf)
     hi = np.full(layout.size, np.inf)
-    ip = 3 * layout.nc
+    ip = layout.ip
     lo[ip], hi[ip] = np.array(problem.settings.period_bounds) / scale[ip]
     z0 = np.asarray(z0, float).copy()
     if fixed_period is not None:
@@ -542,7 +628,7 @@ def solve(problem: OptimalProblem, *, z0: np.ndarray | None = None, fixed_period
         If no start reaches a feasible point.
     """
     s = problem.settings
-    layout = Layout(s.n_harmonics, s.n_intervals)
+    layout = layout_for(problem)
     t_start = _time.perf_counter()
     if z0 is None:
         z0 = initial_vector(problem, layout)
@@ -550,7 +636,7 @@ def solve(problem: OptimalProblem, *, z0: np.ndarray | None = None, fixed_period
     rng = np.random.default_rng(s.seed)
     for i in range(s.n_random_starts):
         dz = s.perturbation * rng.standard_normal(z0.size)
-        dz[3 * layout.nc:] *= 0.2   # period and velocities: smaller kicks
+        dz[layout.ip:] *= 0.2   # period and velocities: smaller kicks
         starts.append((f"random {i + 1} (seed {s.seed})", z0 + dz))
     if s.solver == "ipopt":
         from .nlp_casadi import solve_ipopt

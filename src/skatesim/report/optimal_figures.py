@@ -62,7 +62,7 @@ def fig_forces_power(opt, init) -> Figure:
     return fig
 
 
-def fig_sweep(rows) -> Figure:
+def fig_sweep(rows, stroke_time_bounds=None) -> Figure:
     """Speed against average power, and the spread of near-optimal techniques.
 
     Top: optimal and re-simulated mean speed (m/s) and, if computed, the
@@ -70,6 +70,8 @@ def fig_sweep(rows) -> Figure:
     stroke times reachable within that threshold (Allinger and van den Bogert's
     "range of optimal techniques"). Bottom: lateral extension v_max (m) of the
     optimum and of the two extreme near-optimal techniques.
+    ``stroke_time_bounds`` (s, s): drawn as dotted lines, so that a range
+    ending on a bound reads as "at least this wide".
     """
     fig = Figure(figsize=(8, 7.5))
     a1, a2, a3 = fig.subplots(3, 1, sharex=True)
@@ -85,6 +87,8 @@ def fig_sweep(rows) -> Figure:
     if near:
         a2.fill_between(P, [r["near_stroke_time_min"] for r in rows], [r["near_stroke_time_max"] for r in rows],
                         alpha=0.25, label="near-optimal range")
+    for b in stroke_time_bounds or ():
+        a2.axhline(b, ls=":", color="0.5", lw=1)
     a2.set_ylabel("stroke time (s)")
     a2.legend()
     a3.plot(P, [r["v_max"] for r in rows], "^-", label="optimal v_max")
