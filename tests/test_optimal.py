@@ -254,3 +254,17 @@ def test_cli_optimize_needs_exactly_one_of_power_and_speed(tmp_path, capsys):
     assert "--target-speed" in capsys.readouterr().err
     assert main(["optimize", "--power-avg", "300", "--target-speed", "11", "--out", str(tmp_path / "o")]) == 2
     assert not (tmp_path / "o").exists()
+
+
+def test_stroke_average_fills_the_missing_end_of_a_stroke():
+    """A stroke's samples stop one step before its end (the switch sample is the next stroke's);
+    a linear integrand is still averaged exactly, and a smooth one to second order."""
+    from skatesim.optimal.run import stroke_average
+    a, b, n = 0.0, 0.5, 20
+    t = np.linspace(a, b, n + 1)[:-1]
+    assert stroke_average(t, 3.0 + 8.0 * t, a, b) == pytest.approx(3.0 + 8.0 * 0.25, rel=1e-12)
+    errs = []
+    for n in (20, 40):
+        t = np.linspace(a, b, n + 1)[:-1]
+        errs.append(abs(stroke_average(t, np.sin(6 * t), a, b) - (1 - np.cos(3.0)) / 6 / 0.5))
+    assert errs[1] < errs[0] / 3.5   # second order

@@ -257,7 +257,9 @@ def test_two_mass_equations_are_three_mass_equations_with_a_rigid_inactive_skate
                 two = rhs[(side, "two-mass")](*[dict(common, alpha=eta)[n] for n in names])
                 three = rhs[(side, "three-mass")](*[dict(common, alpha=2 * eta)[n] for n in names])
                 two, three = np.array(two, float), np.array(three, float)
-                # axB, ayB, lam, P_leg_L, P_leg_R, P_air, P_ice
+                # axB, ayB, lam, P_leg_L, P_leg_R, P_air, P_ice, F_push, w_push (d_com, the last, is
+                # the centre of mass's distance and so depends on where the mass sits)
+                two, three = two[:9], three[:9]
                 if k1 == 0.0:
                     np.testing.assert_allclose(two, three, rtol=1e-10, atol=1e-9)
                     idx = 3 if other == "L" else 4

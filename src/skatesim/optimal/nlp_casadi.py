@@ -39,7 +39,8 @@ from ..errors import SkatesimError
 from ..models import three_mass_equations as eqs
 from ..models.three_mass_2d import _param_tuple, layout_of
 from .transcription import (CSCALE, MID_OUTPUTS, NODE_OUTPUTS, SOFTPLUS_POWER, SOFTPLUS_WIDTH, SOFTPLUS_WORK,
-                            Layout, SolveResult, _basis, dynamic_groups, evaluate, lean_force, positive_work,
+                            Layout, SolveResult, _basis, dynamic_groups, eq29_average, evaluate, lean_force,
+                            positive_work,
                             vertical_terms)
 
 try:  # optional dependency: the SLSQP path works without it
@@ -231,12 +232,10 @@ def build_nlp(problem, layout: Layout) -> dict:
     F_T = -ca.vertcat(*node["lam"])
     vdot = ca.mtimes(ca.DM(_basis(phase, H, 1)), Cv) * (2 * np.pi / T)
     P29 = F_T * vdot
-    wtr = np.zeros(n_steps + 1)          # trapezoid weights on the phase grid
-    dph = np.diff(phase)
-    wtr[:-1] += dph / 2
-    wtr[1:] += dph / 2
     p_active = W[0] / ts
-    p_eq29 = T * ca.dot(ca.DM(wtr), P29) / ts
+    vdot_mid = ca.mtimes(ca.DM(_basis(mids, H, 1)), Cv) * (2 * np.pi / T)
+    P29_mid = -0.5 * (ca.vertcat(*mid["lam"][0]) + ca.vertcat(*mid["lam"][1])) * vdot_mid
+    p_eq29 = eq29_average(P29, P29_mid, h, ts)
     p_positive = (Wpos[0] + Wpos[1] + _softplus(dT_switch, SOFTPLUS_WORK)) / ts
     col = ca.vertcat
 

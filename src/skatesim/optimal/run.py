@@ -101,6 +101,27 @@ def _push_from_table(df, side, params):
     return (F_leg * n_out).sum(axis=0), (v_rel * n_out).sum(axis=0), d_com
 
 
+def stroke_average(ts, f, a: float, b: float) -> float:
+    """Mean of ``f`` over the stroke ``[a, b]`` (s) from its samples ``ts`` inside it.
+
+    The sample at a switch carries the next stroke's forces, so a stroke's own
+    samples stop one step short of its end (and may start one step late):
+    the missing end pieces are filled by linear extrapolation of the first
+    and last two samples. Without this the mean of eq. 29 came out 3.8 %
+    high at 20 steps per stroke (the end of a push, where the power is low,
+    was left out).
+    """
+    ts, f = np.asarray(ts, float), np.asarray(f, float)
+    total = np.trapezoid(f, ts)
+    for edge, (i, j) in ((a, (0, 1)), (b, (-1, -2))):
+        gap = abs(ts[i] - edge)
+        if gap > 0:
+            slope = (f[i] - f[j]) / (ts[i] - ts[j])
+            f_edge = f[i] + slope * (edge - ts[i])
+            total += 0.5 * (f[i] + f_edge) * gap
+    return float(total / (b - a))
+
+
 def check_constraints(df: pd.DataFrame, pattern, limits, params, *, switch_work: float = 0.0) -> dict:
     """Largest violation of every constraint, recomputed from a re-simulated results table.
 
@@ -174,10 +195,13 @@ def check_constraints(df: pd.DataFrame, pattern, limits, params, *, switch_work:
             worst_fv = max(worst_fv, float(np.max(excess[moving])))
         F_T = df[f"skate_{side}_force_lateral"].to_numpy()[sel]
         worst_bal = max(worst_bal, float(np.max(np.abs(F_T) - F_z[sel] * d_com / z_com[sel])))
-        dur = ts[-1] - ts[0]
-        p_positive = (np.trapezoid(P_pos[sel], ts) + max(switch_work, 0.0)) / dur
-        p_active = np.trapezoid(P_act[side][sel], ts) / dur
-        worst_avg = max(worst_avg, p_positive - limits.power_avg, p_active - limits.power_avg)
+        a, b = k * T / 2, (k + 1) * T / 2
+        p_positive = stroke_average(ts, P_pos[sel], a, b) + max(switch_work, 0.0) / (b - a)
+        p_active = stroke_average(ts, P_act[side][sel], a, b)
+        # Eq. 29 averaged (eq. 28): F_T from the table, dv/dt the pattern's input rate.
+        p_eq29 = stroke_average(ts, F_T * pattern.series("v", shift[side])(ts, 1), a, b)
+        worst_avg = max(worst_avg, p_positive - limits.power_avg, p_active - limits.power_avg,
+                        p_eq29 - limits.power_avg)
     # Propulsion by the push only: no energy added at a touchdown, no net work of the recovery leg.
     out["touchdown_work_J"] = max(0.0, float(switch_work))
     worst_rec = 0.0
@@ -208,7 +232,8 @@ def power_per_stroke(df: pd.DataFrame, stroke_time: float) -> list:
     """Average powers of every stroke of a re-simulated table, W.
 
     The table starts at a switch to the left skate and its strokes last
-    ``stroke_time`` (s) each, alternating left and right. Per stroke:
+    ``stroke_time`` (s) each, alternating left and right; each mean is
+    :func:`stroke_average` over the stroke's own samples. Per stroke:
     ``side``, ``t_start`` and ``duration`` (s), ``power_positive`` (positive
     horizontal work of both legs per stroke time; touchdown and vertical
     work not included), ``power_active`` (eq. 28 of the active leg's
@@ -216,23 +241,23 @@ def power_per_stroke(df: pd.DataFrame, stroke_time: float) -> list:
     ``v'`` from the table).
     """
     t = df["time"].to_numpy()
+    active = df["active"].astype(str).to_numpy()
     P_pos = np.maximum(df["leg_power_l"].to_numpy(), 0.0) + np.maximum(df["leg_power_r"].to_numpy(), 0.0)
     rows = []
     eps = 1e-9 * max(stroke_time, 1.0)
     for k in range(int(round((t[-1] - t[0]) / stroke_time))):
         a, b = t[0] + k * stroke_time, t[0] + (k + 1) * stroke_time
-        sel = (t >= a - eps) & (t <= b + eps)
+        side = "l" if k % 2 == 0 else "r"
+        sel = (t >= a - eps) & (t <= b + eps) & (active == side)
         if sel.sum() < 3:
             continue
-        side = "l" if k % 2 == 0 else "r"
         ts = t[sel]
-        dur = ts[-1] - ts[0]
         v = df[f"v_{side}"].to_numpy()[sel]
         F = df[f"skate_{side}_force_lateral"].to_numpy()[sel]
-        rows.append({"side": side, "t_start": float(ts[0]), "duration": float(dur),
-                     "power_positive": float(np.trapezoid(P_pos[sel], ts) / dur),
-                     "power_active": float(np.trapezoid(df[f"leg_power_{side}"].to_numpy()[sel], ts) / dur),
-                     "power_eq29": float(np.trapezoid(F * np.gradient(v, ts), ts) / dur)})
+        rows.append({"side": side, "t_start": float(a), "duration": float(b - a),
+                     "power_positive": stroke_average(ts, P_pos[sel], a, b),
+                     "power_active": stroke_average(ts, df[f"leg_power_{side}"].to_numpy()[sel], a, b),
+                     "power_eq29": stroke_average(ts, F * np.gradient(v, ts), a, b)})
     return rows
 
 

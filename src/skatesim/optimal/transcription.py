@@ -350,6 +350,20 @@ def positive_work(h, stages, softplus, extra=None):
     return [h / 6.0 * (softplus(a) + 2 * softplus(b) + 2 * softplus(c) + softplus(d)) for a, b, c, d in P]
 
 
+def eq29_average(P_nodes, P_mids, h, ts):
+    """Eq. 28 of eq. 29 by Simpson's rule: nodes (.., n + 1) and step midpoints (.., n), step ``h`` (s).
+
+    A trapezoid on the nodes alone was 3.8 % off the re-simulated value at 20 steps per stroke.
+    Works on NumPy rows (B, n) or CasADi columns.
+    """
+    if isinstance(P_nodes, np.ndarray):
+        total = (P_nodes[:, :-1] + 4 * P_mids + P_nodes[:, 1:]).sum(axis=1)
+    else:
+        n = P_mids.numel()
+        total = sum(P_nodes[j] + 4 * P_mids[j] + P_nodes[j + 1] for j in range(n))
+    return h / 6.0 * total / ts
+
+
 def vertical_terms(params, z, z_dot, z_ddot):
     """two-mass-3d vertical quantities with the body height prescribed (seed 001).
 
@@ -443,7 +457,9 @@ def evaluate_batch(problem: OptimalProblem, Z: np.ndarray, layout: Layout, detai
     P29 = F_T * vdot
     tgrid = r["phase"][None, :] * T[:, None]
     p_active = work[0] / ts
-    p_eq29 = np.trapezoid(P29, tgrid, axis=1) / ts
+    vdot_mid = (Cv @ _basis(mids, layout.H, 1).T) * (2 * np.pi / T)[:, None]
+    P29_mid = -0.5 * (r["lam_mid"][0] + r["lam_mid"][1]) * vdot_mid
+    p_eq29 = eq29_average(P29, P29_mid, T / (2 * s.n_steps), ts)
     p_total = (work[0] + work[1] + dT_sw) / ts
     p_positive = (work_pos[0] + work_pos[1] + _softplus(dT_sw, SOFTPLUS_WORK)) / ts
     pg = dynamic_groups(lim, problem.params, p_active=p_active, p_eq29=p_eq29, p_positive=p_positive,
