@@ -128,11 +128,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     o = sub.add_parser("optimize", help="the periodic technique of maximal steady-state speed (three-mass-2d, "
                                         "two-mass-3d)",
-                       description="Find leg extensions, steer and stroke time that maximise the mean forward "
-                                   "speed of the three-mass-2d model under leg-length, force-velocity, average-"
-                                   "power and steer-rate limits (CasADi/IPOPT, docs/optimal.md); re-simulate the "
-                                   "optimum with the ordinary simulator; write results.csv, summary.json, figures "
-                                   "and report.html into --out.")
+                       description="Find leg extensions, steer (and, for two-mass-3d, body height) and stroke "
+                                   "time that maximise the mean forward speed at an aerobic power (--power-avg) "
+                                   "under leg-reach, force-velocity, positive-power, balance, propulsion and "
+                                   "steer-rate limits (CasADi/IPOPT, docs/optimal.md), or the least power for a "
+                                   "speed (--target-speed); re-simulate the optimum with the ordinary simulator; "
+                                   "write results.csv, summary.json, figures and report.html into --out.")
     o.add_argument("trial", nargs="?", type=Path, help="trial CSV: its skater and its pattern as the initial guess "
                                                        "(default: the bundled example)")
     o.add_argument("--example", help="a bundled example by name")
@@ -140,7 +141,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="three-mass-2d (seed 000, default) or two-mass-3d (seed 001: adds the body height, its "
                         "vertical work, the 3D leg length and the lean with the real height; default trial "
                         "speed-skating-3d)")
-    o.add_argument("--set", action="append", metavar="NAME=VALUE", dest="set_", help="mass, alpha, k1, mu")
+    o.add_argument("--set", action="append", metavar="NAME=VALUE", dest="set_",
+                   help="mass, alpha (three-mass-2d) or eta (two-mass-3d), k1, mu")
     o.add_argument("--power-avg", type=float, metavar="W", help="aerobic (average) power, W")
     o.add_argument("--target-speed", type=float, metavar="M/S",
                    help="instead of --power-avg: the reverse problem, the least average power at which the "
@@ -151,7 +153,8 @@ def build_parser() -> argparse.ArgumentParser:
                                                              "centre-of-mass height; default 1.80)")
     o.add_argument("--limit", action="append", metavar="NAME=VALUE", dest="limit",
                    help="override a limit: leg_max (m), leg_min (m), v_min (m), steer_rate_max (rad/s), "
-                        "com_height (m), f0 (N), vmax (m/s), curvature (-)")
+                        "com_height (m), f0 (N), vmax (m/s), curvature (-); two-mass-3d also leg_length, "
+                        "height_min, height_max (m)")
     o.add_argument("--near-optimal", type=float, default=0.01, metavar="FRACTION",
                    help="speed fraction defining near-optimal techniques for the stroke-time range "
                         "(default 0.01; 0 skips the two extra solves per power)")
