@@ -16,7 +16,18 @@ import numpy as np
 
 from .errors import ParameterError
 
-__all__ = ["validate_fields", "resolve"]
+__all__ = ["validate_fields", "resolve", "positive_number"]
+
+
+def positive_number(name: str, value, unit: str, kind: str = "limit") -> float:
+    """``value`` as a positive finite float, or one ParameterError naming ``kind name`` and its unit."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{kind} {name} must be a number ({unit}), got {value!r}") from None
+    if not (np.isfinite(v) and v > 0):
+        raise ParameterError(f"{kind} {name}={value!r} {unit} must be a positive finite number")
+    return v
 
 
 def validate_fields(params, parameter_info: dict) -> None:

@@ -34,6 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import MissingSignalError, ParameterError
+from .parameters import positive_number
 
 __all__ = [
     "ForceVelocity",
@@ -89,14 +90,7 @@ LIMIT_INFO = {
 RELATIONS = ("hill", "linear")
 
 
-def _positive(name, value, unit):
-    try:
-        value = float(value)
-    except (TypeError, ValueError):
-        raise ParameterError(f"limit {name} must be a number, got {value!r}") from None
-    if not (math.isfinite(value) and value > 0):
-        raise ParameterError(f"limit {name}={value:g} {unit} must be a positive finite number")
-    return value
+_positive = positive_number
 
 
 @dataclass(frozen=True)

@@ -39,7 +39,7 @@ from ..errors import SkatesimError
 from ..models import three_mass_equations as eqs
 from ..models.three_mass_2d import _param_tuple, layout_of
 from .transcription import (CSCALE, MID_OUTPUTS, NODE_OUTPUTS, SOFTPLUS_POWER, SOFTPLUS_WIDTH, SOFTPLUS_WORK,
-                            Layout, SolveResult, _basis, dynamic_groups, eq29_average, evaluate, lean_force,
+                            Layout, SolveResult, _basis, _violation, dynamic_groups, eq29_average, evaluate,
                             positive_work,
                             vertical_terms)
 
@@ -242,11 +242,10 @@ def build_nlp(problem, layout: Layout) -> dict:
     def stages(name, sign=1):
         return (sign * col(*node[name]), sign * col(*mid[name][0]), sign * col(*mid[name][1]))
 
-    lean = [lean_force(lim, problem.params, d, v) for d, v in
-            zip(stages("d_com"), (None,) * 3 if vert is None else (vert["nodes"], vert["mids"], vert["mids"]))]
     pg = dynamic_groups(lim, problem.params, p_active=p_active, p_eq29=p_eq29, p_positive=p_positive,
                         F_push=stages("F_push"), w_push=stages("w_push"), F_T=stages("lam", -1),
-                        lean=lean, softplus=_softplus, switch_work=dT_switch, swing_work=W[1])
+                        d_com=stages("d_com"), vertical=None if vert is None else (vert["nodes"], vert["mids"]),
+                        softplus=_softplus, switch_work=dT_switch, swing_work=W[1])
     pc = np.arange(s.n_check) / s.n_check
     uu = ca.mtimes(ca.DM(_basis(pc, H, 0)), Cu)
     vv = ca.mtimes(ca.DM(_basis(pc, H, 0)), Cv)
@@ -387,7 +386,7 @@ def near_optimal_range(problem, layout: Layout, z_opt, speed_opt: float, fractio
                      p=[problem.limits.power_avg, s_min, direction])
         z = np.asarray(sol["x"]).ravel()
         ev = evaluate(problem, z, layout)
-        viol = max(float(np.max(np.abs(ev.eq))), float(max(0.0, -np.min(ev.ineq))))
+        viol = _violation(ev)
         T = layout.unpack(z)[0].period
         feasible = bool(viol <= 1e-6 and ev.speed >= s_min - 1e-6)
         out[name] = {"stroke_time": T / 2, "speed": float(ev.speed), "z": z, "feasible": feasible,
@@ -435,7 +434,7 @@ def solve_ipopt(problem, layout: Layout, starts, *, fixed_period=None, feasibili
         st = solver.stats()
         z = np.asarray(sol["x"]).ravel()
         ev = evaluate(problem, z, layout)
-        viol = max(float(np.max(np.abs(ev.eq))) if ev.eq.size else 0.0, float(max(0.0, -np.min(ev.ineq))))
+        viol = _violation(ev)
         status = st.get("return_status", "?")
         converged = status in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
         feasible = bool(viol <= feasibility_tol and np.isfinite(ev.speed))

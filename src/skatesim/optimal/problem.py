@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import ParameterError
+from ..parameters import positive_number
 from ..kinematics.contact import SwitchSchedule
 from ..kinematics.leg_extension import ExtensionJets
 from ..models.three_mass_2d import ThreeMassInputs, ThreeMassParams
@@ -122,27 +123,17 @@ class OptimalLimits:
     steer_rate_max: float = LIMIT_DEFAULTS["steer_rate_max"]["value"]
 
     def __post_init__(self) -> None:
+        units = {"power_avg": "W", "steer_rate_max": "rad/s"}
         for name in ("power_avg", "leg_max", "steer_rate_max", "com_height"):
-            value = getattr(self, name)
-            try:
-                value = float(value)
-            except (TypeError, ValueError):
-                raise ParameterError(f"limit {name} must be a number, got {value!r}") from None
-            if not (math.isfinite(value) and value > 0):
-                raise ParameterError(f"limit {name}={value!r} must be a positive finite number")
-            object.__setattr__(self, name, value)
+            object.__setattr__(self, name, positive_number(name, getattr(self, name), units.get(name, "m")))
         for name in ("leg_min", "v_min"):
             value = float(getattr(self, name))
             if not math.isfinite(value):
                 raise ParameterError(f"limit {name} must be finite")
             object.__setattr__(self, name, value)
         for name in ("leg_length", "height_min", "height_max"):
-            value = getattr(self, name)
-            if value is not None:
-                value = float(value)
-                if not (math.isfinite(value) and value > 0):
-                    raise ParameterError(f"limit {name}={value!r} must be a positive finite number")
-                object.__setattr__(self, name, value)
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, positive_number(name, getattr(self, name), "m"))
         if (self.height_min is None) != (self.height_max is None):
             raise ParameterError("give both height_min and height_max, or neither")
         if self.height_min is not None and not self.height_min < self.height_max:

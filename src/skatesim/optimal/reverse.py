@@ -30,6 +30,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..errors import ParameterError, SkatesimError
+from ..parameters import positive_number
 from .nlp_casadi import _bounds, _ipopt_options, _key, _require, _solver, _SOLVERS
 from .problem import OptimalProblem, OptimalSettings, default_limits
 from .run import (LIMIT_SOURCES, _json_default, _params_and_initial, active_constraints, check_constraints,
@@ -200,13 +201,7 @@ def drag_limited_power(params, speed: float) -> float:
 
 
 def _check_target(target_speed) -> float:
-    try:
-        v = float(target_speed)
-    except (TypeError, ValueError):
-        raise ParameterError(f"target_speed must be a number (m/s), got {target_speed!r}") from None
-    if not (math.isfinite(v) and v > 0):
-        raise ParameterError(f"target_speed must be a positive finite speed in m/s, got {target_speed!r}")
-    return v
+    return positive_number("target_speed", target_speed, "m/s", kind="the")
 
 
 def run_min_power(trial_or_params, *, target_speed: float, model: str = "three-mass-2d",

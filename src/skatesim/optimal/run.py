@@ -181,13 +181,9 @@ def check_constraints(df: pd.DataFrame, pattern, limits, params, *, switch_work:
     worst_fv, worst_avg, worst_bal = 0.0, 0.0, 0.0
     P_act = {s: df[f"leg_power_{s}"].to_numpy() + np.where(active == s, Pz, 0.0) for s in "lr"}
     P_pos = np.maximum(P_act["l"], 0.0) + np.maximum(P_act["r"], 0.0)
-    k_strokes = int(round((t[-1] - t[0]) / (T / 2)))
-    for k in range(k_strokes):
-        side = "l" if k % 2 == 0 else "r"
-        sel = (t >= k * T / 2 - 1e-9) & (t <= (k + 1) * T / 2 + 1e-9) & (active == side)
+    worst_rec = 0.0
+    for side, a, b, sel in _strokes(df, T / 2):
         ts = t[sel]
-        if ts.size < 3:
-            continue
         F_push, w_push, d_com = (a[sel] for a in push[side])
         moving = w_push > 0
         if moving.any():
@@ -195,21 +191,16 @@ def check_constraints(df: pd.DataFrame, pattern, limits, params, *, switch_work:
             worst_fv = max(worst_fv, float(np.max(excess[moving])))
         F_T = df[f"skate_{side}_force_lateral"].to_numpy()[sel]
         worst_bal = max(worst_bal, float(np.max(np.abs(F_T) - F_z[sel] * d_com / z_com[sel])))
-        a, b = k * T / 2, (k + 1) * T / 2
         p_positive = stroke_average(ts, P_pos[sel], a, b) + max(switch_work, 0.0) / (b - a)
         p_active = stroke_average(ts, P_act[side][sel], a, b)
         # Eq. 29 averaged (eq. 28): F_T from the table, dv/dt the pattern's input rate.
         p_eq29 = stroke_average(ts, F_T * pattern.series("v", shift[side])(ts, 1), a, b)
         worst_avg = max(worst_avg, p_positive - limits.power_avg, p_active - limits.power_avg,
                         p_eq29 - limits.power_avg)
-    # Propulsion by the push only: no energy added at a touchdown, no net work of the recovery leg.
+        # Propulsion by the push only: the recovery leg does no net work over the stroke.
+        other = "r" if side == "l" else "l"
+        worst_rec = max(worst_rec, stroke_average(ts, df[f"leg_power_{other}"].to_numpy()[sel], a, b) * (b - a))
     out["touchdown_work_J"] = max(0.0, float(switch_work))
-    worst_rec = 0.0
-    for k in range(k_strokes):
-        side, other = ("l", "r") if k % 2 == 0 else ("r", "l")
-        sel = (t >= k * T / 2 - 1e-9) & (t <= (k + 1) * T / 2 + 1e-9) & (active == side)
-        if sel.sum() >= 3:
-            worst_rec = max(worst_rec, float(np.trapezoid(df[f"leg_power_{other}"].to_numpy()[sel], t[sel])))
     out["recovery_work_J"] = worst_rec
     out["power_max_W"] = max(0.0, worst_fv)
     out["power_avg_W"] = max(0.0, worst_avg)
@@ -228,36 +219,49 @@ def check_constraints(df: pd.DataFrame, pattern, limits, params, *, switch_work:
     return out
 
 
-def power_per_stroke(df: pd.DataFrame, stroke_time: float) -> list:
-    """Average powers of every stroke of a re-simulated table, W.
+def _strokes(df: pd.DataFrame, stroke_time: float):
+    """Yield ``(side, t_start, t_end, mask)`` for every stroke of a re-simulated table.
 
-    The table starts at a switch to the left skate and its strokes last
-    ``stroke_time`` (s) each, alternating left and right; each mean is
-    :func:`stroke_average` over the stroke's own samples. Per stroke:
-    ``side``, ``t_start`` and ``duration`` (s), ``power_positive`` (positive
-    horizontal work of both legs per stroke time; touchdown and vertical
-    work not included), ``power_active`` (eq. 28 of the active leg's
-    horizontal power) and ``power_eq29`` (eq. 28 of eq. 29, ``F_T v'`` with
-    ``v'`` from the table).
+    The table starts at a switch to the left skate; strokes last
+    ``stroke_time`` (s) and alternate left, right. The mask holds the
+    stroke's own samples (active skate = side); strokes with fewer than 3
+    are skipped.
     """
     t = df["time"].to_numpy()
     active = df["active"].astype(str).to_numpy()
-    P_pos = np.maximum(df["leg_power_l"].to_numpy(), 0.0) + np.maximum(df["leg_power_r"].to_numpy(), 0.0)
-    rows = []
     eps = 1e-9 * max(stroke_time, 1.0)
     for k in range(int(round((t[-1] - t[0]) / stroke_time))):
         a, b = t[0] + k * stroke_time, t[0] + (k + 1) * stroke_time
         side = "l" if k % 2 == 0 else "r"
         sel = (t >= a - eps) & (t <= b + eps) & (active == side)
-        if sel.sum() < 3:
-            continue
+        if sel.sum() >= 3:
+            yield side, float(a), float(b), sel
+
+
+def power_per_stroke(df: pd.DataFrame, pattern) -> list:
+    """Average powers of every stroke of a table re-simulated from ``pattern``, W.
+
+    The table starts at a switch to the left skate and its strokes last the
+    pattern's stroke time, alternating left and right; each mean is
+    :func:`stroke_average` over the stroke's own samples. Per stroke:
+    ``side``, ``t_start`` and ``duration`` (s), ``power_positive`` (positive
+    horizontal work of both legs per stroke time; touchdown and vertical
+    work not included), ``power_active`` (eq. 28 of the active leg's
+    horizontal power) and ``power_eq29`` (eq. 28 of eq. 29, ``F_T v'`` with
+    ``v'`` the pattern's input rate, as in :func:`check_constraints`).
+    """
+    t = df["time"].to_numpy()
+    P_pos = np.maximum(df["leg_power_l"].to_numpy(), 0.0) + np.maximum(df["leg_power_r"].to_numpy(), 0.0)
+    rows = []
+    T = pattern.period
+    for side, a, b, sel in _strokes(df, T / 2):
         ts = t[sel]
-        v = df[f"v_{side}"].to_numpy()[sel]
+        v_dot = pattern.series("v", 0.0 if side == "l" else T / 2)(ts, 1)
         F = df[f"skate_{side}_force_lateral"].to_numpy()[sel]
         rows.append({"side": side, "t_start": float(a), "duration": float(b - a),
                      "power_positive": stroke_average(ts, P_pos[sel], a, b),
                      "power_active": stroke_average(ts, df[f"leg_power_{side}"].to_numpy()[sel], a, b),
-                     "power_eq29": stroke_average(ts, F * np.gradient(v, ts), a, b)})
+                     "power_eq29": stroke_average(ts, F * v_dot, a, b)})
     return rows
 
 
@@ -539,8 +543,8 @@ def run_optimize(trial_or_params, *, model: str = "three-mass-2d", power_avg: fl
         "power_avg_net": float(d["power_total"]), "power_avg_active_leg": float(d["power_active"]),
         "power_avg_eq29": float(d["power_eq29_avg"]), "switch_work_per_stroke": float(d["switch_dT"]),
         "active_constraints": active_constraints(sol.evaluation),
-        "power_per_stroke": {"optimal": power_per_stroke(df, sol.pattern.period / 2),
-                             "initial": power_per_stroke(init_res.to_pandas(), pat.period / 2)},
+        "power_per_stroke": {"optimal": power_per_stroke(df, sol.pattern),
+                             "initial": power_per_stroke(init_res.to_pandas(), pat)},
         "initial_feasible": initial_feasible,
         "near_optimal": ({k: v for k, v in spread.items()} if spread else None),
         "stroke_time": sol.pattern.period / 2, "period": sol.pattern.period,

@@ -389,13 +389,14 @@ def lean_force(lim, params, d_com, vertical=None):
     return F_z * d_com / z_com
 
 
-def dynamic_groups(lim, params, *, p_active, p_eq29, p_positive, F_push, w_push, F_T, lean, softplus,
-                   switch_work, swing_work):
+def dynamic_groups(lim, params, *, p_active, p_eq29, p_positive, F_push, w_push, F_T, d_com, vertical,
+                   softplus, switch_work, swing_work):
     """The limits that depend on the dynamics (>= 0 when satisfied), for either backend.
 
     ``F_push``, ``w_push``, ``F_T`` (lateral ice force, medial positive) and
-    ``lean`` (:func:`lean_force`) are sequences of equal-length arrays (step
-    nodes, then the two midpoint stages).
+    ``d_com`` are sequences of equal-length arrays (step nodes, then the two
+    midpoint stages); ``vertical`` is None (three-mass-2d) or the
+    :func:`vertical_terms` at the nodes and at the midpoints (two-mass-3d).
 
     ``power_avg``: the aerobic power against eq. 28 of the active leg, eq. 28
     of eq. 29 and the positive mechanical power of both legs plus the
@@ -410,6 +411,8 @@ def dynamic_groups(lim, params, *, p_active, p_eq29, p_positive, F_push, w_push,
     the centre of mass, so its lateral part is at most the vertical force
     times the lean's lever arm over the height (docs/optimal.md).
     """
+    stage_vertical = (None,) * 3 if vertical is None else (vertical[0], vertical[1], vertical[1])
+    lean = [lean_force(lim, params, d, v) for d, v in zip(d_com, stage_vertical)]
     return {"power_avg": [lim.power_avg - p for p in (p_active, p_eq29, p_positive)],
             "power_max": [fv_force(softplus(w), lim.force_velocity) - F for F, w in zip(F_push, w_push)],
             "balance": [b - F for b, F in zip(lean, F_T)] + [b + F for b, F in zip(lean, F_T)],
@@ -465,9 +468,8 @@ def evaluate_batch(problem: OptimalProblem, Z: np.ndarray, layout: Layout, detai
     pg = dynamic_groups(lim, problem.params, p_active=p_active, p_eq29=p_eq29, p_positive=p_positive,
                         F_push=(r["F_push"], *r["F_push_mid"]), w_push=(r["w_push"], *r["w_push_mid"]),
                         F_T=(F_T, -r["lam_mid"][0], -r["lam_mid"][1]),
-                        lean=[lean_force(lim, problem.params, d, v) for d, v in
-                              zip((r["d_com"], *r["d_com_mid"]),
-                                  (None,) * 3 if vert is None else (vert["nodes"], vert["mids"], vert["mids"]))],
+                        d_com=(r["d_com"], *r["d_com_mid"]),
+                        vertical=None if vert is None else (vert["nodes"], vert["mids"]),
                         softplus=_softplus, switch_work=dT_sw, swing_work=work[1])
     pc = np.arange(s.n_check) / s.n_check
     b0 = _basis(pc, layout.H, 0).T
