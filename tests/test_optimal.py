@@ -80,16 +80,11 @@ def test_ipopt_converges_feasible_and_resimulates(opt):
     assert v["power_avg_W"] < 1e-2 * 300.0
     assert v["power_max_W"] < 1.0
     assert v["balance_N"] < 1.0
-    # The recovery leg's net work is the table's trapezoid here, Simpson on the RK4 stages in the
-    # NLP: 0.12 J apart at 20 steps, against ~1e2 J of work per stroke.
-    assert v["touchdown_work_J"] < 1e-3 and v["recovery_work_J"] < 0.5
+    assert v["touchdown_work_J"] < 1e-3 and v["recovery_work_J"] < 0.05
     assert v["periodicity_velocity_m_s"] < 1e-5
     # On the optimiser's own grid the re-simulation is the constrained model itself.
     g = s["violations_on_optimiser_grid"]
-    assert g["power_max_W"] < 1e-3 and g["balance_N"] < 1e-3
-    # Positive power: the table's trapezoid of max(P, 0) over 20 intervals against the NLP's
-    # Simpson rule on the RK4 stages (5-9 W here); on the x2 grid above it is within 1 %.
-    assert g["power_avg_W"] < 0.04 * 300.0
+    assert g["power_max_W"] < 1e-3 and g["balance_N"] < 1e-3 and g["power_avg_W"] < 1e-3
     assert g["periodicity_velocity_m_s"] < 1e-9
 
 

@@ -65,16 +65,13 @@ def test_power_respects_energy_balance_and_resimulates(rt, fraction):
     assert v["leg_max_m"] < 1e-4 and v["leg_min_m"] < 1e-4 and v["v_min_m"] < 1e-4
     assert v["steer_rate_rad_s"] < 1e-2
     assert v["power_max_W"] < 1.0 and v["balance_N"] < 1.0
-    assert v["touchdown_work_J"] < 1e-3 and v["recovery_work_J"] < 0.5
+    assert v["touchdown_work_J"] < 1e-3 and v["recovery_work_J"] < 0.05
     assert v["periodicity_velocity_m_s"] < 1e-5
     assert g["power_max_W"] < 1e-3 and g["balance_N"] < 1e-3
     assert g["periodicity_velocity_m_s"] < 1e-9
-    if fraction >= 0.99:
-        # The table's trapezoid of max(P, 0) against the NLP's Simpson rule (tests/test_optimal.py):
-        # 0 W here. At 0.97 v* it is 2.9 W on the x2 grid and 9.3 W on the optimiser's grid, and
-        # 0 W at 8 substeps (275.1 W against 277.0 W): quadrature, so only the targets near v*.
-        assert v["power_avg_W"] < 1e-2 * s["power_min"]
-        assert g["power_avg_W"] < 0.02 * s["power_min"]
+    # Every power measure, recomputed over whole strokes (run.stroke_average), at the power found.
+    assert v["power_avg_W"] < 1e-2 * s["power_min"]
+    assert g["power_avg_W"] < 1e-3 * s["power_min"]   # 0.17 W measured at 0.97 v*
 
 
 def test_a_lower_target_never_needs_more_power(rt):
