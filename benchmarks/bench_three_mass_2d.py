@@ -9,7 +9,7 @@ What it does (one process, about 30 s, most of it building the virtual trial):
 1. builds a ~10 s virtual trial at 100 Hz (rider 1, 13 strokes, steer
    columns included) and pre-processes it with ``inputs_from``;
 2. fits the initial state once (``fit_initial_state``) and starts every run
-   from it (``initial="given"``), so all methods integrate the same problem;
+   from it (``simulate`` is pure), so all methods integrate the same problem;
 3. reference: ``simulate(..., substeps=50)`` (RK4 at 0.2 ms);
 4. skatesim: ``simulate(...)`` at the sample step (0.01 s), best of N;
 5. baseline: per segment between switches, ``scipy.integrate.solve_ivp``
@@ -151,7 +151,7 @@ def main() -> int:
           f"fit_initial_state {t_fit:.2f} s; sympy code generation is warm after this)")
 
     t0 = time.perf_counter()
-    ref = simulate(inputs0, params, substeps=REF_SUBSTEPS, initial="given")
+    ref = simulate(inputs0, params, substeps=REF_SUBSTEPS)
     t_ref = time.perf_counter() - t0
     ref_x, ref_vx = ref.columns["body_x"], ref.columns["body_vx"]
     comps = ("body_x", "body_y", "body_vx", "body_vy")
@@ -162,7 +162,7 @@ def main() -> int:
     print()
 
     rows = []
-    t_sk, res = best_of(N_REPEAT_SKATESIM, lambda: simulate(inputs0, params, initial="given"))
+    t_sk, res = best_of(N_REPEAT_SKATESIM, lambda: simulate(inputs0, params))
     n_steps = res.diagnostics["n_steps"]
     rows.append(("skatesim simulate (RK4, h=0.01 s)", t_sk,
                  np.max(np.abs(res.columns["body_x"] - ref_x)),

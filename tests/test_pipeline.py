@@ -73,14 +73,14 @@ def test_positions_only_trial_runs_with_kinematic_switching(example):
 def test_trial_starting_just_before_a_switch(lead):
     """A trial that starts a few samples before a switch: the tiny partial stroke
     is merged into the next one and the rest of the trial stays accurate."""
-    from skatesim.models.three_mass_2d import ThreeMassParams, simulate
+    from skatesim.models.three_mass_2d import ThreeMassParams, initial_state, simulate
     from skatesim.virtual.skater import RIDERS, make_trial
 
     p = ThreeMassParams(**RIDERS[1])
     trial, truth = make_trial(p, n_strokes=3, lead=lead)
     inputs = inputs_from(trial)
     assert "merged" in inputs.schedule.method
-    r = simulate(inputs, p)
+    r = simulate(initial_state(inputs, p), p)
     c, g = r.columns, truth.columns
     inner = slice(6, None)                       # after the merged samples
     assert np.max(np.hypot(c["body_x"] - g["body_x"], c["body_y"] - g["body_y"])[inner]) < 0.02

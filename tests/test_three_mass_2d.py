@@ -42,7 +42,7 @@ def pattern_run(dt=0.01, n_strokes=3, substeps=1, pattern=PATTERN, state=STATE0)
     n = int(round(n_strokes * T / 2 / dt))
     t = np.arange(n + 1) * dt
     inputs = pattern_inputs(pattern, t, state, t_first_switch=0.0)
-    return inputs, simulate(inputs, PARAMS, substeps=substeps, initial="given")
+    return inputs, simulate(inputs, PARAMS, substeps=substeps)
 
 
 @pytest.fixture(scope="module")
@@ -95,7 +95,7 @@ def test_straight_glide_follows_closed_form(steer, switch_at):
     p = PARAMS
     t = np.arange(301) * 0.01
     v0 = 10.0
-    res = simulate(glide_inputs(t, steer, v0, switch_at), p, substeps=1, initial="given")
+    res = simulate(glide_inputs(t, steer, v0, switch_at), p, substeps=1)
     c = res.columns
     vt = np.sqrt(p.mu * p.mass * p.g / p.k1)
     v_exact = vt * np.tan(np.arctan(v0 / vt) - t * np.sqrt(p.mu * p.g * p.k1 / p.mass))
@@ -262,8 +262,8 @@ def test_rk4_fourth_order_convergence_within_one_stroke():
     t = np.linspace(0.0, 0.7, 8)       # sample interval 0.1 s
     inputs = pattern_inputs(PATTERN, t, STATE0, t_first_switch=0.0)
     assert inputs.schedule.n_switches == 0
-    ref = simulate(inputs, PARAMS, substeps=64, initial="given").columns["body_x"][-1]
-    err = [abs(simulate(inputs, PARAMS, substeps=s, initial="given").columns["body_x"][-1] - ref)
+    ref = simulate(inputs, PARAMS, substeps=64).columns["body_x"][-1]
+    err = [abs(simulate(inputs, PARAMS, substeps=s).columns["body_x"][-1] - ref)
            for s in (2, 4, 8)]
     for coarse, fine in zip(err[:-1], err[1:]):
         assert 10.0 < coarse / fine < 22.0
@@ -272,9 +272,9 @@ def test_rk4_fourth_order_convergence_within_one_stroke():
 def test_substeps_must_be_positive(run):
     inputs, _ = run
     with pytest.raises(ParameterError):
-        simulate(inputs, PARAMS, substeps=0, initial="given")
-    with pytest.raises(ParameterError):
-        simulate(inputs, PARAMS, initial="guess")
+        simulate(inputs, PARAMS, substeps=0)
+    with pytest.raises(TypeError):     # simulate is pure: there is no initial-state option any more
+        simulate(inputs, PARAMS, initial="fit")
 
 
 # --------------------------------------------------------------------------- 6. frames, symmetry
@@ -315,7 +315,7 @@ def test_mirrored_pattern_gives_mirrored_motion(run):
         initial_state=np.array(inputs.initial_state) * [1, -1, 1, -1],
         lean={"l": None, "r": None},
     )
-    mres = simulate(mirror, PARAMS, initial="given")
+    mres = simulate(mirror, PARAMS)
     a, b = res.columns, mres.columns
     tol = 1e-9
     np.testing.assert_allclose(b["body_x"], a["body_x"], atol=tol)

@@ -151,7 +151,7 @@ def test_local_forces_rotate_the_ice_force_by_the_lean(virtual):
         assert np.abs(c[f"skate_{side}_force_local_lateral"][on]).max() < 0.03 * peak
         np.testing.assert_allclose(c[f"skate_{side}_normal"][on], np.hypot(F_T, F_z)[on], rtol=1e-3)
     # Without lean angles the local forces are not defined (NaN), the global ones are.
-    nolean = two_mass_3d.simulate(replace(inputs, lean={"l": None, "r": None}), PARAMS, initial="given").columns
+    nolean = two_mass_3d.simulate(replace(inputs, lean={"l": None, "r": None}), PARAMS).columns
     assert np.all(np.isnan(nolean["skate_l_normal"])) and np.all(np.isnan(nolean["skate_r_force_local_lateral"]))
     assert np.all(np.isfinite(nolean["skate_l_force_vertical"]))
 
@@ -206,7 +206,7 @@ def test_switch_energy_is_the_mass_transfer_plus_the_projection(steady):
     t = np.union1d(base, np.concatenate([sched.times, sched.times - eps]))
     inputs = pattern_3d_inputs(pattern, t, state0, 0.95)
     np.testing.assert_array_equal(inputs.schedule.times, sched.times)
-    res = two_mass_3d.simulate(inputs, PARAMS, initial="given")
+    res = two_mass_3d.simulate(inputs, PARAMS)
     c, e = res.columns, res.energy
     mB, mS = masses(PARAMS)
     transfer, jump = 0.0, 0.0
@@ -293,8 +293,8 @@ def test_two_mass_3d_reduces_to_three_mass_2d_with_a_rigid_inactive_skate(steady
     t = np.arange(0.0, 1.6 * pattern.period, 0.01)
     inputs = pattern_3d_inputs(pattern, t, state0, _height_series(pattern, 0.0, (0.95, 0.03, 0.015)))
     frozen = replace(inputs, legs={s: _Frozen(inputs.legs[s], s, inputs.schedule) for s in SIDES})
-    two = two_mass_3d.simulate(frozen, TwoMassParams(mass=65.0, eta=eta, k1=0.0), initial="given")
-    three = three_mass_2d.simulate(frozen, ThreeMassParams(mass=65.0, alpha=2 * eta, k1=0.0), initial="given")
+    two = two_mass_3d.simulate(frozen, TwoMassParams(mass=65.0, eta=eta, k1=0.0))
+    three = three_mass_2d.simulate(frozen, ThreeMassParams(mass=65.0, alpha=2 * eta, k1=0.0))
     a, b = two.columns, three.columns
     for name in ("body_x", "body_y", "body_vx", "body_vy", "body_ax", "body_ay",
                  "skate_l_force_lateral", "skate_r_force_lateral", "leg_power_l", "leg_power_r",
@@ -313,9 +313,9 @@ def test_constant_height_decouples_and_carries_the_weight(steady):
     t = np.arange(0.0, 1.6 * pattern.period, 0.01)
     flat = pattern_3d_inputs(pattern, t, state0, 0.95)
     wavy = pattern_3d_inputs(pattern, t, state0, _height_series(pattern, 0.0, (0.95, 0.03, 0.015)))
-    rf = two_mass_3d.simulate(flat, PARAMS, initial="given")
-    rw = two_mass_3d.simulate(wavy, PARAMS, initial="given")
-    planar = three_mass_2d.simulate(flat, PARAMS, initial="given")
+    rf = two_mass_3d.simulate(flat, PARAMS)
+    rw = two_mass_3d.simulate(wavy, PARAMS)
+    planar = three_mass_2d.simulate(flat, PARAMS)
     active = np.asarray(rf.columns["active"])
     for side in SIDES:
         on = active == side
@@ -430,9 +430,9 @@ def test_params_and_errors():
         two_mass_3d.resolve_params({"alpha": 0.6}, {"mass": 65.0})
     planar = pattern_inputs(PATTERN, np.arange(0.0, 1.0, 0.01), [0, 0, 9, 0.5])
     with pytest.raises(ParameterError, match="height"):
-        two_mass_3d.simulate(planar, PARAMS, initial="given")
+        two_mass_3d.simulate(planar, PARAMS)
     with pytest.raises(ParameterError):
-        two_mass_3d.simulate(planar, ThreeMassParams(mass=65.0), initial="given")
+        two_mass_3d.simulate(planar, ThreeMassParams(mass=65.0))
     # A planar trial has no body height: the model says which signal is missing.
     from skatesim.errors import MissingSignalError
     with pytest.raises(MissingSignalError, match="body_z"):

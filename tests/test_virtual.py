@@ -52,7 +52,7 @@ def test_steady_pattern_is_periodic_over_a_stroke_pair(steady):
     T = pattern.period
     # Samples at the switches T/2 and T are recorded after the switch projection.
     t = np.concatenate([np.linspace(0.0, T, 601), T + 0.0025 * np.arange(1, 5)])
-    res = simulate(pattern_inputs(pattern, t, state0, 0.0), PARAMS, substeps=2, initial="given")
+    res = simulate(pattern_inputs(pattern, t, state0, 0.0), PARAMS, substeps=2)
     c = res.columns
     half, full = 300, 600
     # Tight periodicity is checked in test_pattern_is_exactly_periodic.
@@ -77,7 +77,7 @@ def test_pattern_is_exactly_periodic(steady):
     tt = np.linspace(0.01, T / 2 - 0.01, 7)
     np.testing.assert_allclose(legs.jets(0, tt), legs.jets(2, tt + T), atol=1e-9)
     t = np.concatenate([np.linspace(0.0, T, 601), T + 0.0025 * np.arange(1, 5)])
-    c = simulate(pattern_inputs(pattern, t, state0, 0.0), PARAMS, substeps=2, initial="given").columns
+    c = simulate(pattern_inputs(pattern, t, state0, 0.0), PARAMS, substeps=2).columns
     assert c["body_vx"][600] == pytest.approx(state0[2], abs=1e-6)
     assert c["body_vy"][600] == pytest.approx(state0[3], abs=1e-6)
 

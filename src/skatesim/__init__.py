@@ -8,9 +8,12 @@ no side effects.
 Examples
 --------
 >>> import skatesim
->>> trial = skatesim.read_trial(skatesim.example_path("speed-skating-straight"))  # doctest: +SKIP
->>> analysis = skatesim.analyze(trial, overrides={"alpha": 0.604})                # doctest: +SKIP
->>> skatesim.write_analysis(analysis, "out")                                      # doctest: +SKIP
+>>> sorted(skatesim.MODELS)[:2]
+['point-mass-grf', 'ski-leg-forward']
+>>> trial = skatesim.example("speed-skating-straight")                 # doctest: +SKIP
+>>> analysis = skatesim.analyze(trial, model="three-mass-2d")          # doctest: +SKIP
+>>> analysis.metrics                                                   # doctest: +SKIP
+>>> skatesim.write_analysis(analysis, "out")                           # doctest: +SKIP
 """
 
 from importlib import import_module
@@ -21,15 +24,31 @@ _EXPORTS = {
     "Trial": "skatesim.trial",
     "read_trial": "skatesim.io.native",
     "write_trial": "skatesim.io.native",
-    "analyze": "skatesim.analysis",
-    "write_analysis": "skatesim.analysis",
-    "Analysis": "skatesim.analysis",
-    "get_model": "skatesim.models",
-    "MODELS": "skatesim.models",
-    "ThreeMassParams": "skatesim.models.three_mass_2d",
+    "example": "skatesim.virtual.examples",
     "example_path": "skatesim.virtual.examples",
     "EXAMPLES": "skatesim.virtual.examples",
+    "analyze": "skatesim.analysis",
+    "write_analysis": "skatesim.analysis",
+    "format_summary": "skatesim.analysis",
+    "Analysis": "skatesim.results",
+    "MODELS": "skatesim.models",
+    "get_model": "skatesim.models",
+    "register": "skatesim.models",
+    "Model": "skatesim.models.base",
+    "ModelResult": "skatesim.models.base",
+    "Comparison": "skatesim.models.base",
+    "ThreeMassParams": "skatesim.models.three_mass_2d",
+    "TwoMassParams": "skatesim.models.two_mass_3d",
+    "param": "skatesim.parameters",
+    "REFERENCES": "skatesim.references",
     "SkatesimError": "skatesim.errors",
+    "TrialFormatError": "skatesim.errors",
+    "MissingSignalError": "skatesim.errors",
+    "TrialTooShortError": "skatesim.errors",
+    "UnitsError": "skatesim.errors",
+    "ParameterError": "skatesim.errors",
+    "ModelContractError": "skatesim.errors",
+    "SkatesimWarning": "skatesim.errors",
 }
 
 __all__ = ["__version__", *_EXPORTS]

@@ -8,7 +8,7 @@ so a failed analysis never leaves partial output behind.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import inspect
 from pathlib import Path
 
 import numpy as np
@@ -18,76 +18,75 @@ from . import __version__
 from .comparison import error_measures, table1
 from .io.atomic import atomic_output_dir
 from .io.jsonsafe import dumps, to_jsonable
+from .errors import ParameterError
 from .models import get_model
+from .references import REFERENCES
+from .results import Analysis
 
-@dataclass(frozen=True)
-class Analysis:
-    """Everything one analysis produced, in memory.
-
-    Attributes
-    ----------
-    summary : dict
-        What goes to ``summary.json``.
-    results : pandas.DataFrame
-        The model output (``results.csv``).
-    measured : pandas.DataFrame
-        Measured counterparts on the same time base (positions as measured,
-        velocities and accelerations from the fitted positions).
-    inputs : pandas.DataFrame
-        Parametrised leg extensions and steer, with raw samples.
-    """
-
-    summary: dict
-    results: pd.DataFrame
-    measured: pd.DataFrame
-    inputs: pd.DataFrame
-
-
-def analyze(trial, *, model: str = "three-mass-2d", overrides: dict | None = None, switching: str = "auto",
-            harmonics="auto", substeps: int = 1, fit=None, bootstrap: int = 4, limits=None,
-            show_progress: bool = False) -> Analysis:
-    """Analyse one trial with one model.
+def analyze(trial, *, model="three-mass-2d", overrides: dict | None = None, fit=None, bootstrap: int = 4,
+            show_progress: bool = False, **options) -> Analysis:
+    """Analyse one trial with one model: inputs, initial state, simulation, comparison, summary.
 
     Parameters
     ----------
     trial : Trial
-    model : str
-        Registered model name (see :func:`skatesim.models.get_model`).
+    model : str or model object
+        A registered name (:data:`skatesim.MODELS`) or an object following
+        :class:`skatesim.models.base.Model`.
     overrides : dict, optional
-        Parameter values by name (``--set``).
-    switching : str
-        Active-skate detection method.
-    harmonics : int or "auto"
-        Harmonics of the eq. 16 parametrisation.
-    substeps : int
-        RK4 steps per sample interval.
+        Parameter values by name (``--set``), SI units.
     fit : sequence of str, optional
         Parameters to estimate by minimising J_min
         (:func:`skatesim.identify.fit.fit_parameters`), e.g. ``["alpha", "k1"]``.
     bootstrap : int
         Noise-bootstrap replicates for the fit's uncertainty (0: none).
-    limits : skatesim.physiology.Limits, optional
-        Leg length and power limits to check (appendix 8.6).
     show_progress : bool
-        Progress on standard error during the fit's bootstrap.
+        Progress on standard error during long steps.
+    **options
+        Options of the model's steps, routed by name to ``inputs_from``,
+        ``initial_state`` and ``simulate`` (e.g. ``switching``, ``n_harmonics``,
+        ``substeps`` for the speed-skating models; ``optimize``, ``ga`` for
+        ``point-mass-grf``). An option no step takes raises ParameterError.
+        ``limits`` (:class:`skatesim.physiology.Limits`) goes to the summary.
 
     Returns
     -------
     Analysis
+
+    Examples
+    --------
+    >>> import skatesim
+    >>> a = skatesim.analyze(skatesim.example("speed-skating-straight"))   # doctest: +SKIP
+    >>> a.metrics.loc["body_x", "RMSE"]                                     # doctest: +SKIP
     """
-    from .kinematics.contact import double_stance
-    from .physiology import Limits, check_limits
+    from .errors import warn
+    from .models.base import split_options
 
     mod = get_model(model)
-    params, param_info = mod.resolve_params(overrides, trial.metadata)
-    inputs_options = {"switching": switching, "n_harmonics": harmonics}
-    inputs = mod.inputs_from(trial, **inputs_options)
+    resolve = getattr(mod, "resolve_params", None)
+    if resolve is not None:
+        params, provenance = resolve(overrides, trial.metadata)
+    else:
+        from .parameters import resolve as resolve_fields
+        params, provenance = resolve_fields(mod.Params, None, mod.name, overrides, trial.metadata)
+    settings = {"limits": options.pop("limits", None)}
+    if "harmonics" in options:
+        raise ParameterError("the option is called n_harmonics (CHANGELOG.md: 'harmonics' was renamed)")
+    steps = split_options(mod, options)
+    settings.update({k: v for step in steps.values() for k, v in step.items()})
+    in_opts = dict(steps["inputs_from"])
+    if "params" in inspect.signature(mod.inputs_from).parameters:
+        in_opts["params"] = params
+    if "show_progress" in inspect.signature(mod.simulate).parameters:
+        steps["simulate"]["show_progress"] = show_progress
+    inputs = mod.inputs_from(trial, **in_opts)
     fit_summary = None
     if fit:
         from .identify.fit import combined_uncertainty, fit_parameters, noise_bootstrap
 
+        substeps = steps["simulate"].get("substeps", 1)
         fitres = fit_parameters(mod, inputs, params, list(fit), substeps=substeps)
-        boot = noise_bootstrap(mod, trial, fitres, replicates=bootstrap, inputs_options=inputs_options,
+        boot = noise_bootstrap(mod, trial, fitres, replicates=bootstrap, inputs_options=steps["inputs_from"],
                                show_progress=show_progress) if bootstrap and bootstrap > 1 else None
         unc = combined_uncertainty(fitres, boot)
         params = fitres.params
@@ -96,72 +95,46 @@ def analyze(trial, *, model: str = "three-mass-2d", overrides: dict | None = Non
         fit_summary["bootstrap"] = boot
         fit_summary["n_simulations_total"] = fitres.n_simulations + (boot["n_simulations"] if boot else 0)
         for name, value in fitres.fitted.items():
-            param_info[name] = {"value": value, "unit": param_info[name]["unit"],
+            provenance[name] = {"value": value, "unit": provenance[name]["unit"],
                                 "source": f"fitted (J_min), ± {unc[name]:.2g} (1 SD)",
-                                "uncertainty": unc[name], "start": param_info[name]["value"]}
-    result = mod.simulate(inputs, params, substeps=substeps)
-    results = result.to_pandas()
-    t = inputs.time
-    measured = pd.DataFrame({"time": t, **{k: v for k, v in inputs.measured.items()}})
-    inputs_df = pd.DataFrame({
-        "time": t,
-        "u_l": results["u_l"], "v_l": results["v_l"], "steer_l": results["skate_l_steer"],
-        "u_r": results["u_r"], "v_r": results["v_r"], "steer_r": results["skate_r_steer"],
-        **inputs.samples,
-    })
-    errors = error_measures(results, inputs.measured)
-    warnings = list(trial.metadata.get("warnings", []))
-    if all(inputs.lean.get(s) is None for s in "lr"):
-        warnings.append("the trial has no lean angles (skate_l_lean, skate_r_lean): local normal forces "
-                        "are not computed and J_min leaves them out")
-    elif not all(f"skate_{s}_normal" in inputs.measured for s in "lr"):
-        warnings.append("the trial has no measured normal forces: J_min leaves them out")
-    for name, q in inputs.notes.get("fit_quality", {}).items():
-        if q["r_min"] is not None and np.isfinite(q["r_min"]) and q["r_min"] < 0.8:
-            warnings.append(f"the eq. 16 fit of {name} is poor (Pearson r {q['r_min']:.2f} on some stroke); "
-                            "check that signal for jumps or noise")
-    physiology, phys_warnings = check_limits(results, result.strokes, limits or Limits())
-    warnings += phys_warnings
-    duration = float(t[-1] - t[0])
-    x = results["body_x"].to_numpy(float)
-    mean_speed = float((x[-1] - x[0]) / duration)
-    meas_speed = float((inputs.measured["body_x"][-1] - inputs.measured["body_x"][0]) / duration)
-    complete = [s for s in result.strokes if s["complete"]]
+                                "uncertainty": unc[name], "start": provenance[name]["value"]}
+    inputs = mod.initial_state(inputs, params, **steps["initial_state"])
+    result = mod.simulate(inputs, params, **steps["simulate"])
+    comparison = mod.compare(result, inputs)
+    own = mod.summarize(trial, inputs, params, provenance, result, comparison, settings)
+    tables = mod.tables(inputs, result) if hasattr(mod, "tables") else {}
+    results = result.table
+    t = np.asarray(result.t, float)
+    warnings = list(trial.metadata.get("warnings", [])) + list(own.pop("warnings", []))
     summary = {
         "skatesim_version": __version__,
-        "model": mod.NAME,
+        "model": mod.name,
+        "report": getattr(mod, "report", "generic"),
+        "references": {k: REFERENCES[k] for k in getattr(mod, "references", ())},
         "trial": trial.name,
         "source": trial.source,
         "samples": int(t.size),
-        "duration": duration,
+        "duration": float(t[-1] - t[0]) if t.size else 0.0,
         "sample_rate": float(trial.sample_rate),
-        "parameters": param_info,
-        "settings": {"switching": switching, "harmonics": harmonics, "substeps": substeps,
-                     "period": inputs.notes.get("period"), "period_s": inputs.notes.get("period_s"),
-                     "margin": inputs.notes.get("margin"), "steer_source": inputs.notes.get("steer_source"),
-                     "initial_state": "speed along the first blade fitted to the first stroke "
-                                      "(skatesim.models.three_mass_2d.fit_initial_state)"},
-        "switching": {"method": inputs.schedule.method, "times": inputs.schedule.times.tolist(),
-                      "sides": list(inputs.schedule.sides)},
-        "mean_speed": mean_speed, "mean_speed_kmh": mean_speed * 3.6,
-        "mean_speed_measured": meas_speed,
-        "stroke_time_mean": float(np.mean([s["duration"] for s in complete])) if complete else None,
-        "strokes": result.strokes,
-        "physiology": physiology,
-        "metrics": errors,
-        "table1": table1(errors),
-        "double_stance": double_stance(trial, inputs.schedule, mass=params.mass, g=params.g),
-        "energy": result.energy,
+        "parameters": provenance,
+        "metrics": {"objective": comparison.objective, "objective_name": comparison.objective_name,
+                    "variables": comparison.table.reset_index().to_dict(orient="records")},
         "diagnostics": dict(result.diagnostics),
-        "fit_quality": inputs.notes.get("fit_quality"),
-        "warnings": warnings,
+        "success": bool(result.success), "message": result.message,
         "units": {"length": "m", "time": "s", "force": "N", "power": "W", "energy": "J", "angle": "rad"},
+        "column_units": dict(results.attrs.get("units", {})),
         "frame": "x forward, y left, z up",
     }
+    summary.update(own)
+    summary["warnings"] = warnings
     if fit_summary is not None:
         summary["fitted"] = fit_summary["fitted"]
         summary["fit"] = fit_summary
-    return Analysis(summary=to_jsonable(summary), results=results, measured=measured, inputs=inputs_df)
+    for w in warnings:
+        warn(w)
+    return Analysis(summary=to_jsonable(summary), results=results,
+                    measured=tables.get("measured", pd.DataFrame({"time": t})),
+                    inputs=tables.get("inputs", pd.DataFrame({"time": t})), result=result, comparison=comparison)
 
 
 def write_analysis(analysis: Analysis, out_dir, *, report: bool = True) -> list[Path]:
@@ -195,27 +168,10 @@ def _write_into(folder: Path, analysis: Analysis, report: bool) -> list[str]:
     return names
 
 
-#: Models whose summary text and report are not the three-mass ones: model -> (summary
-#: formatter, report writer), as "module:function" (imported only when used).
-_OUTPUT_HOOKS = {
-    "point-mass-grf": ("skatesim.markerless:format_markerless_summary",
-                       "skatesim.report.markerless:write_markerless_report"),
-    "ski-leg-inverse": ("skatesim.ski.analysis:format_ski_summary", "skatesim.ski.report:write_ski_report"),
-    "ski-leg-forward": ("skatesim.ski.analysis:format_ski_summary", "skatesim.ski.report:write_ski_report"),
-}
-
-
 def _output_hook(summary: dict, kind: str):
-    """The model's own summary formatter or report writer; None / the three-mass report otherwise."""
-    import importlib
-    hooks = _OUTPUT_HOOKS.get(summary.get("model"))
-    if hooks is None:
-        if kind == "summary":
-            return None
-        from .report import write_report
-        return write_report
-    module, name = hooks[0 if kind == "summary" else 1].split(":")
-    return getattr(importlib.import_module(module), name)
+    """The summary formatter or report writer for the summary's report kind (see skatesim.report.REPORTS)."""
+    from .report import report_hooks
+    return report_hooks(summary.get("report", "speed-skating"))[0 if kind == "summary" else 1]
 
 
 def format_summary(summary: dict) -> str:

@@ -19,6 +19,14 @@ from pathlib import Path
 from . import __version__
 from .errors import ParameterError, SkatesimError
 
+#: The registered model names (for the help text; the registry itself loads models lazily).
+_MODEL_NAMES = ("three-mass-2d", "two-mass-3d", "point-mass-grf", "ski-leg-inverse", "ski-leg-forward")
+
+#: The bundled example each model runs on when no trial is given.
+_DEFAULT_EXAMPLES = {"three-mass-2d": "speed-skating-straight", "two-mass-3d": "speed-skating-3d",
+                     "point-mass-grf": "speed-skating-markerless", "ski-leg-inverse": "ski-skating-bruzzo2016",
+                     "ski-leg-forward": "ski-skating-bruzzo2013"}
+
 
 def _parse_set(items) -> dict:
     out = {}
@@ -58,46 +66,47 @@ def build_parser() -> argparse.ArgumentParser:
                    help="trial CSV file(s) in the native format (point-mass-grf also reads a TRC file)")
     a.add_argument("--example", action="append", metavar="NAME",
                    help="analyse a bundled example by name (see 'skatesim examples'); may be repeated")
-    a.add_argument("--model", default="three-mass-2d",
-                   help="model name (default: three-mass-2d; also two-mass-3d, point-mass-grf, ski-leg-inverse, "
-                        "ski-leg-forward); several "
-                        "separated by commas "
-                        "are run on the same trial and compared, e.g. --model three-mass-2d,two-mass-3d")
+    a.add_argument("--model", default=None,
+                   help="model name: " + ", ".join(_MODEL_NAMES) + " (default: the model the trial's sidecar names, "
+                        "else three-mass-2d); several separated by commas are run on the same trial and compared, "
+                        "e.g. --model three-mass-2d,two-mass-3d")
     a.add_argument("--set", action="append", metavar="NAME=VALUE", dest="set_",
-                   help="set a model parameter, e.g. --set mass=80 --set alpha=0.682 --set k1=0.153")
+                   help="set a model parameter, e.g. --set mass=80 --set alpha=0.682 --set k1=0.153; "
+                        "'skatesim models' lists every model's parameters with unit, range and default source")
     a.add_argument("--out", type=Path, default=Path("out"), help="output folder (default: ./out)")
-    a.add_argument("--switching", default="auto",
+    a.add_argument("--switching", default=None,
                    choices=["auto", "contact", "contact-touchdown", "contact-midpoint", "force-drop",
                             "equal-force", "kinematic"],
                    help="how the active skate is found (default auto: contact flags, else force drop, "
                         "else kinematics)")
-    a.add_argument("--harmonics", type=_harmonics, default="auto",
-                   help="harmonics of the eq. 16 parametrisation: a number (paper: 5) or auto (default)")
-    a.add_argument("--substeps", type=int, default=1, help="RK4 steps per sample interval (default 1)")
+    a.add_argument("--n-harmonics", type=_harmonics, default=None, dest="n_harmonics",
+                   help="harmonics of the input fits: speed skating eq. 16, a number (paper: 5) or auto (default); "
+                        "ski models, the free-w Fourier fits (default 3)")
+    a.add_argument("--substeps", type=int, default=None, help="RK4 steps per sample interval (default 1)")
     a.add_argument("--fill-gaps", type=float, metavar="SECONDS",
                    help="fill NaN gaps up to this length by linear interpolation (default: refuse NaNs)")
     a.add_argument("--no-report", action="store_true", help="skip figures and report.html")
     a.add_argument("--fit", type=_names, metavar="NAMES",
-                   help="estimate these parameters by minimising J_min, e.g. --fit alpha,k1 "
-                        "(bounds of seed 000 appendix 8.3: alpha 0..1, k1 0.1..0.3)")
+                   help="estimate these parameters by minimising J_min, e.g. --fit alpha,k1 (fit bounds from the "
+                        "parameter definitions: alpha 0..1, k1 0.1..0.3 as in Schwab et al. appendix 8.3)")
     a.add_argument("--bootstrap", type=int, default=4, metavar="N",
                    help="noise-bootstrap replicates for the fit's uncertainty (default 4; 0 = curvature "
                         "and stroke jackknife only)")
     _add_limits(a)
 
-    ski = a.add_argument_group("ski-leg-inverse / ski-leg-forward (seeds 003-004: the papers' cases)")
+    ski = a.add_argument_group("ski-leg-inverse / ski-leg-forward (Bruzzo et al.)")
     ski.add_argument("--measured", type=Path, metavar="CSV",
                      help="ski-leg-inverse: measured binding forces to compare (CSV with time in s and any of "
                           "force_resultant, force_propulsive, force_lateral, force_vertical in N)")
-    grf = a.add_argument_group("point-mass-grf (seed 002: forces from markerless keypoints)")
-    grf.add_argument("--optimize", action="store_true",
+    grf = a.add_argument_group("point-mass-grf (Zhu et al.: forces from markerless keypoints)")
+    grf.add_argument("--optimize", action="store_true", default=None,
                      help="also run the genetic algorithm (Table 6) and report the optimised forces")
-    _add_grf_options(grf)
-    grf.add_argument("--generations", type=int, default=300, help="GA: MAXGEN (default 300, Table 6)")
-    grf.add_argument("--population", type=int, default=300, help="GA: NIND in total (default 300, Table 6)")
-    grf.add_argument("--subpopulations", type=int, default=20, help="GA: SUBPOP (default 20, Table 6)")
-    grf.add_argument("--seed", type=int, default=0, help="GA: random seed (default 0)")
-    grf.add_argument("--workers", type=int, default=1,
+    _add_grf_options(grf, defaults=False)
+    grf.add_argument("--generations", type=int, default=None, help="GA: MAXGEN (default 300, Table 6)")
+    grf.add_argument("--population", type=int, default=None, help="GA: NIND in total (default 300, Table 6)")
+    grf.add_argument("--subpopulations", type=int, default=None, help="GA: SUBPOP (default 20, Table 6)")
+    grf.add_argument("--seed", type=int, default=None, help="GA: random seed (default 0)")
+    grf.add_argument("--workers", type=int, default=None,
                      help="GA: threads evaluating each generation (default 1; the result does not depend on it)")
 
     k = sub.add_parser("strokes", help="detect strokes (foot-on, foot-off) in a keypoint trial",
@@ -190,17 +199,20 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--out", type=Path, default=Path("out-study"), help="output folder (default ./out-study)")
 
     sub.add_parser("examples", help="list the bundled example trials")
+    sub.add_parser("models", help="list the models with their parameters (unit, range, default and its source)")
     return p
 
 
-def _add_grf_options(group) -> None:
-    group.add_argument("--span", type=float, default=0.3, metavar="SECONDS",
+def _add_grf_options(group, defaults: bool = True) -> None:
+    """The pre-processing options of point-mass-grf; ``defaults=False``: None unless given (analyze)."""
+    d = (lambda v: v) if defaults else (lambda v: None)
+    group.add_argument("--span", type=float, default=d(0.3), metavar="SECONDS",
                        help="robust-LOESS window for COM, angles and stroke signals (default 0.3 s)")
-    group.add_argument("--segments", default="de-leva", choices=["de-leva", "zhu-a", "zhu-b"],
-                       help="segment masses: de Leva 1996 fractions of body mass (default) or seed 002 Table 5")
-    group.add_argument("--ds-min", type=float, default=1 / 15, metavar="SECONDS",
+    group.add_argument("--segments", default=d("de-leva"), choices=["de-leva", "zhu-a", "zhu-b"],
+                       help="segment masses: de Leva 1996 fractions of body mass (default) or Zhu et al. Table 5")
+    group.add_argument("--ds-min", type=float, default=d(1 / 15), metavar="SECONDS",
                        help="shortest double stance, T_DS,min (default 1/15 s)")
-    group.add_argument("--ds-max", type=float, default=1 / 5, metavar="SECONDS",
+    group.add_argument("--ds-max", type=float, default=d(1 / 5), metavar="SECONDS",
                        help="longest double stance, T_DS,max (default 1/5 s)")
 
 
@@ -281,44 +293,59 @@ def _write_one(analysis, args) -> int:
     return 0
 
 
+def _model_options(args) -> dict:
+    """The model options given on the command line (None = not given: the model's default applies)."""
+    opts = {"switching": args.switching, "n_harmonics": args.n_harmonics, "substeps": args.substeps,
+            "span": args.span, "segments": args.segments, "ds_min": args.ds_min, "ds_max": args.ds_max,
+            "optimize": args.optimize, "workers": args.workers}
+    opts = {k: v for k, v in opts.items() if v is not None}
+    ga = {k: getattr(args, a) for k, a in (("nind", "population"), ("subpop", "subpopulations"),
+                                           ("maxgen", "generations"), ("seed", "seed"))
+          if getattr(args, a) is not None}
+    if ga:
+        from .grf.ga import GASettings
+        opts["ga"] = GASettings(**ga)
+    return opts
+
+
 def _cmd_analyze(args) -> int:
     from .analysis import analyze, format_summary, write_comparison, write_table
-    from .io.native import read_trial
     from .models import get_model
+    from .parameters import parameter_info
     from .progress import progress
 
-    if args.substeps < 1:
+    if args.substeps is not None and args.substeps < 1:
         raise ParameterError(f"--substeps must be at least 1, got {args.substeps}")
-    if args.model == "point-mass-grf":
-        return _cmd_analyze_grf(args)
-    from .ski.cases import CASES
-    if args.model.startswith("ski-leg-") or any(e in CASES for e in (args.example or [])):
-        return _cmd_analyze_ski(args)
-    if args.optimize:
-        raise ParameterError("--optimize belongs to --model point-mass-grf")
-    paths = _trial_paths(args)
+    first = (args.model or "").split(",")[0].strip()
+    paths = _trial_paths(args, default=_DEFAULT_EXAMPLES.get(first))
     overrides = _parse_set(args.set_)
     limits = _limits(args)
     # Read and check every trial first, so a bad file stops the run before any output.
-    trials = [read_trial(p, fill_gaps=args.fill_gaps) for p in paths]
+    trials = [_read_any(p, args, overrides) for p in paths]
+    if args.measured is not None:
+        from .ski.inverse import with_measured_forces
+        trials = [with_measured_forces(t, _read_measured(args.measured)) for t in trials]
     names = [t.name for t in trials]
     if len(set(names)) != len(names):
         raise SkatesimError(f"trial names repeat ({', '.join(names)}); give files with different names")
-    options = dict(model=args.model, overrides=overrides, switching=args.switching, harmonics=args.harmonics,
-                   substeps=args.substeps, fit=args.fit, bootstrap=args.bootstrap, limits=limits)
-    models = [m.strip() for m in args.model.split(",") if m.strip()]
+    model_arg = args.model or trials[0].metadata.get("model") or "three-mass-2d"
+    models = [m.strip() for m in model_arg.split(",") if m.strip()]
+    for m in models:
+        get_model(m)  # unknown names fail before any work
+    options = _model_options(args)
+    common = dict(fit=args.fit, bootstrap=args.bootstrap)
+    if any(v is not None for v in (args.leg_length, args.power_avg, args.f0, args.vmax)):
+        options["limits"] = limits
     if len(models) > 1:
         if len(trials) > 1:
             raise SkatesimError("comparing models works on one trial at a time; give one trial with "
                                 "--model A,B, or several trials with one model")
-        opts = {k: v for k, v in options.items() if k not in ("model", "overrides")}
         analyses = []
         for m in progress(models, label="models"):
             # Parameters are per model; --set values apply where the model knows them.
-            mod = get_model(m)
-            known = {k: v for k, v in overrides.items() if k in mod.PARAMETER_INFO}
-            analyses.append(analyze(trials[0], model=m, overrides=known, **opts))
-        unused = sorted(set(overrides) - {k for m in models for k in get_model(m).PARAMETER_INFO})
+            known = {k: v for k, v in overrides.items() if k in parameter_info(get_model(m).Params)}
+            analyses.append(analyze(trials[0], model=m, overrides=known, **common, **options))
+        unused = sorted(set(overrides) - {k for m in models for k in parameter_info(get_model(m).Params)})
         if unused:
             raise ParameterError(f"unknown parameter(s) {', '.join(unused)} for models {', '.join(models)}")
         write_comparison(analyses, args.out, report=not args.no_report)
@@ -329,9 +356,10 @@ def _cmd_analyze(args) -> int:
               + (" and report.html" if not args.no_report else ""))
         return 0
     if len(trials) == 1:
-        analysis = analyze(trials[0], show_progress=True, **options)
+        analysis = analyze(trials[0], model=models[0], overrides=overrides, show_progress=True, **common, **options)
         return _write_one(analysis, args)
-    analyses = [analyze(t, **options) for t in progress(trials, label="trials")]
+    analyses = [analyze(t, model=models[0], overrides=overrides, **common, **options)
+                for t in progress(trials, label="trials")]
     write_table(analyses, args.out, report=not args.no_report)
     for a in analyses:
         print(format_summary(a.summary))
@@ -341,47 +369,28 @@ def _cmd_analyze(args) -> int:
     return 0
 
 
-def _cmd_analyze_grf(args) -> int:
-    from .grf.ga import GASettings
-    from .markerless import analyze_markerless
-
-    if args.fit:
-        raise ParameterError("--fit is not available for point-mass-grf; use --optimize for the force parameters")
-    paths = _trial_paths(args, default="speed-skating-markerless")
-    if len(paths) != 1:
-        raise SkatesimError("point-mass-grf analyses one trial at a time; give one trial")
-    overrides = _parse_set(args.set_)
-    trial = _read_any(paths[0], args, overrides)
-    ga = GASettings(nind=args.population, subpop=args.subpopulations, maxgen=args.generations, seed=args.seed)
-    analysis = analyze_markerless(trial, overrides=overrides, optimize=args.optimize, ga=ga, span=args.span,
-                                  segments=args.segments, ds_min=args.ds_min, ds_max=args.ds_max,
-                                  show_progress=True, workers=args.workers)
-    return _write_one(analysis, args)
+def _read_measured(path):
+    import pandas as pd
+    if not path.is_file():
+        raise SkatesimError(f"{path}: measured-force file not found")
+    try:
+        return pd.read_csv(path)
+    except (ValueError, pd.errors.ParserError) as exc:
+        raise SkatesimError(f"{path}: not a readable CSV ({exc})") from None
 
 
-def _cmd_analyze_ski(args) -> int:
-    from .ski import analyze_ski
-    from .ski.cases import CASES
-
-    if args.trials:
-        raise SkatesimError("the ski-skating models run the papers' bundled cases, not trial files; use "
-                            f"--example {' or --example '.join(CASES)}")
-    examples = args.example or [next(n for n, c in CASES.items() if c.model == args.model)]
-    if len(examples) != 1 or examples[0] not in CASES:
-        raise SkatesimError(f"give one ski-skating case with --example: {', '.join(CASES)}")
-    name = examples[0]
-    model = None if args.model == "three-mass-2d" else args.model  # the default --model means "the case's"
-    measured = None
-    if args.measured is not None:
-        import pandas as pd
-        if not args.measured.is_file():
-            raise SkatesimError(f"{args.measured}: measured-force file not found")
-        try:
-            measured = pd.read_csv(args.measured)
-        except (ValueError, pd.errors.ParserError) as exc:
-            raise SkatesimError(f"{args.measured}: not a readable CSV ({exc})") from None
-    analysis = analyze_ski(name, model=model, overrides=_parse_set(args.set_), measured=measured)
-    return _write_one(analysis, args)
+def _cmd_models(args) -> int:
+    from .models import MODELS
+    from .parameters import parameter_info
+    for name in MODELS:
+        m = MODELS[name]
+        print(f"{name}: {getattr(m, 'description', '')}")
+        for pname, i in parameter_info(m.Params).items():
+            default = "required" if i["default"] is None else f"{i['default']:g}"
+            fit = f", fit {i['fit_bounds'][0]:g}..{i['fit_bounds'][1]:g}" if i["fit_bounds"] else ""
+            print(f"  {pname:20s} {default:>9s} {i['unit']:10s} range {i['range'][0]:g}..{i['range'][1]:g}{fit}"
+                  f"  [{i['source']}]")
+    return 0
 
 
 def _cmd_strokes(args) -> int:
@@ -521,6 +530,8 @@ def main(argv=None) -> int:
     try:
         if args.command == "examples":
             return _cmd_examples(args)
+        if args.command == "models":
+            return _cmd_models(args)
         if args.command == "glide":
             return _cmd_glide(args)
         if args.command == "study":

@@ -1,22 +1,98 @@
-"""Resolution and validation of every model's frozen parameter dataclass.
+"""Every model's parameters: one frozen dataclass, one source of truth per field.
 
-Each model module has a frozen dataclass of parameters (SI units, defaults
-from the papers' tables) and a ``PARAMETER_INFO`` dict ``{name: {"unit",
-"default", "range", "source"}}``. :func:`resolve` builds the dataclass from
-user overrides (``--set NAME=VALUE``), a bundled case's values, the trial's
-mass and the defaults, and reports the value, unit and source of each
-parameter; :func:`validate_fields` checks the physical ranges.
+Each field of a model's parameter dataclass is declared with :func:`param`,
+which stores its unit, physical range, fit bounds and the source of its
+default in the field's metadata. Everything else derives from there:
+:func:`parameter_info` (the ``PARAMETER_INFO`` table of a model),
+validation (:func:`validate_fields`, called by ``__post_init__``), the
+``--set`` / ``--fit`` help, the fit bounds of :mod:`skatesim.identify.fit`,
+and the provenance in the summary (:func:`resolve`).
+
+Examples
+--------
+>>> from dataclasses import dataclass
+>>> @dataclass(frozen=True)
+... class GlideParams:
+...     mass: float = param(None, "kg", (20, 250), "required: trial metadata")
+...     k1: float = param(0.16, "N s^2/m^2", (0, 2), "Schwab et al. Table 1", fit=(0.1, 0.3))
+...     def __post_init__(self):
+...         validate_fields(self)
+>>> GlideParams(mass=70).k1
+0.16
+>>> parameter_info(GlideParams)["k1"]["fit_bounds"]
+(0.1, 0.3)
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import fields
 
 import numpy as np
 
 from .errors import ParameterError
 
-__all__ = ["validate_fields", "resolve", "positive_number"]
+__all__ = ["param", "parameter_info", "fit_bounds", "validate_fields", "resolve", "positive_number",
+           "parameter_table"]
+
+#: Field metadata keys written by :func:`param`.
+_META = "skatesim"
+
+
+def param(default, unit: str, range_: tuple, source: str, *, fit: tuple | None = None, doc: str = ""):
+    """A parameter field: default, unit, physical range, source of the default, fit bounds.
+
+    Parameters
+    ----------
+    default : float or None
+        SI value; None means the user or the trial must give it (the mass:
+        no silent default for what must be measured).
+    unit : str
+        SI unit, e.g. ``"kg"``, ``"N s^2/m^2"``, ``"-"``.
+    range_ : (float, float)
+        Physical range, checked on construction.
+    source : str
+        Where the default comes from (author-year, table or equation).
+    fit : (float, float), optional
+        Bounds for estimating the parameter (``--fit``); default: not fittable.
+    doc : str
+        One line for the ``--set`` help.
+
+    Returns
+    -------
+    dataclasses.Field
+    """
+    meta = {_META: {"unit": unit, "default": default, "range": tuple(float(v) for v in range_),
+                    "source": source, "fit_bounds": None if fit is None else tuple(float(v) for v in fit),
+                    "doc": doc}}
+    if default is None:
+        return dataclasses.field(metadata=meta)
+    return dataclasses.field(default=default, metadata=meta)
+
+
+def parameter_info(cls) -> dict:
+    """``{name: {"unit", "default", "range", "source", "fit_bounds", "doc"}}`` of a parameter dataclass."""
+    out = {}
+    for f in fields(cls):
+        if _META not in f.metadata:
+            raise TypeError(f"{cls.__name__}.{f.name} is not declared with skatesim.parameters.param()")
+        out[f.name] = dict(f.metadata[_META])
+    return out
+
+
+def fit_bounds(cls) -> dict:
+    """``{name: (lo, hi)}`` of the fittable parameters of ``cls``."""
+    return {n: i["fit_bounds"] for n, i in parameter_info(cls).items() if i["fit_bounds"] is not None}
+
+
+def parameter_table(info: dict):
+    """The provenance dict of :func:`resolve` as a DataFrame: index name; value, unit, source."""
+    import pandas as pd
+    rows = {n: {"value": p.get("value"), "unit": p.get("unit"), "source": p.get("source")}
+            for n, p in info.items()}
+    df = pd.DataFrame.from_dict(rows, orient="index", columns=["value", "unit", "source"])
+    df.index.name = "parameter"
+    return df
 
 
 def positive_number(name: str, value, unit: str, kind: str = "limit") -> float:
@@ -30,10 +106,14 @@ def positive_number(name: str, value, unit: str, kind: str = "limit") -> float:
     return v
 
 
-def validate_fields(params, parameter_info: dict) -> None:
-    """Coerce every field to float and check its physical range (raises ParameterError)."""
+def validate_fields(params, info_table: dict | None = None) -> None:
+    """Coerce every field to float and check its physical range (raises ParameterError).
+
+    ``info_table`` defaults to the field metadata of ``params``' class (:func:`parameter_info`).
+    """
+    info_table = parameter_info(type(params)) if info_table is None else info_table
     for f in fields(params):
-        info = parameter_info[f.name]
+        info = info_table[f.name]
         value = getattr(params, f.name)
         try:
             value = float(value)
@@ -47,7 +127,7 @@ def validate_fields(params, parameter_info: dict) -> None:
         object.__setattr__(params, f.name, value)
 
 
-def resolve(cls, parameter_info: dict, model: str, overrides=None, metadata=None, case_values=None,
+def resolve(cls, info_table: dict | None, model: str, overrides=None, metadata=None, case_values=None,
             case_source="case"):
     """Parameters from overrides, then a case's values, then the trial's mass, then the defaults.
 
@@ -55,9 +135,10 @@ def resolve(cls, parameter_info: dict, model: str, overrides=None, metadata=None
     ----------
     cls : type
         The frozen parameter dataclass.
-    parameter_info : dict
+    info_table : dict or None
         ``{name: {"unit", "default", "range", "source"}}``; a default of None
         means the value must come from the user or the trial (the mass).
+        None: :func:`parameter_info` of ``cls``.
     model : str
         Model name (for messages).
     overrides : dict, optional
@@ -75,14 +156,15 @@ def resolve(cls, parameter_info: dict, model: str, overrides=None, metadata=None
     info : dict
         ``{name: {"value", "unit", "source"}}``.
     """
+    table = parameter_info(cls) if info_table is None else info_table
     overrides = dict(overrides or {})
-    unknown = sorted(set(overrides) - set(parameter_info))
+    unknown = sorted(set(overrides) - set(table))
     if unknown:
         raise ParameterError(f"unknown parameter(s) {', '.join(unknown)} for model {model}; "
-                             f"known: {', '.join(parameter_info)}")
+                             f"known: {', '.join(table)}")
     case_values = dict(case_values or {})
     values, sources = {}, {}
-    for name, meta in parameter_info.items():
+    for name, meta in table.items():
         if name in overrides:
             values[name], sources[name] = overrides[name], "user (--set)"
         elif name in case_values:
@@ -98,6 +180,6 @@ def resolve(cls, parameter_info: dict, model: str, overrides=None, metadata=None
                 "sidecar or pass --set mass=<kg>"
                 if name == "mass" else f"model {model} needs parameter {name!r}: pass --set {name}=VALUE")
     params = cls(**values)
-    info = {name: {"value": getattr(params, name), "unit": parameter_info[name]["unit"], "source": sources[name]}
-            for name in parameter_info}
+    info = {name: {"value": getattr(params, name), "unit": table[name]["unit"], "source": sources[name]}
+            for name in table}
     return params, info

@@ -31,16 +31,12 @@ from scipy.optimize import least_squares
 
 from ..comparison import ERROR_VARIABLES, characteristic_values, paired_variables
 from ..errors import ParameterError, SkatesimError
+from ..models.three_mass_2d import ThreeMassParams
+from ..models.two_mass_3d import TwoMassParams
+from ..parameters import fit_bounds
 
-#: Search bounds per parameter (appendix 8.3 for alpha and k1).
-FIT_BOUNDS = {
-    "alpha": (0.0, 1.0),
-    "eta": (0.0, 1.0),
-    "k1": (0.1, 0.3),
-    "mu": (0.0, 0.05),
-    "mass": (30.0, 150.0),
-    "g": (9.7, 9.9),
-}
+#: Search bounds per parameter (Schwab et al. appendix 8.3 for alpha and k1), from the parameter fields.
+FIT_BOUNDS = {**fit_bounds(ThreeMassParams), **fit_bounds(TwoMassParams)}
 
 
 @dataclass(frozen=True)
@@ -99,6 +95,16 @@ class FitResult:
         }
 
 
+def simulate_fitted(model, inputs, params, *, substeps: int = 1):
+    """Fit the initial state for ``params`` (``model.initial_state``), then simulate from it.
+
+    J_min is evaluated this way at every parameter value: the initial speed
+    that best follows the first stroke depends on the parameters, and
+    ``simulate`` itself is pure.
+    """
+    return model.simulate(model.initial_state(inputs, params, substeps=substeps), params, substeps=substeps)
+
+
 class Objective:
     """J_min as a residual vector of the parameters being fitted.
 
@@ -122,7 +128,7 @@ class Objective:
         self.measured = dict(inputs.measured if measured is None else measured)
         self.substeps = substeps
         self.n_simulations = 0
-        first = model.simulate(inputs, params, substeps=substeps)
+        first = simulate_fitted(model, inputs, params, substeps=substeps)
         self.n_simulations += 1
         _, meas = paired_variables(first.columns, self.measured)
         self.variables = [v for v in ERROR_VARIABLES if v in meas]
@@ -139,7 +145,7 @@ class Objective:
         return replace(self.params, **dict(zip(self.names, (float(v) for v in z))))
 
     def residuals(self, z) -> np.ndarray:
-        res = self.model.simulate(self.inputs, self.with_values(z), substeps=self.substeps)
+        res = simulate_fitted(self.model, self.inputs, self.with_values(z), substeps=self.substeps)
         self.n_simulations += 1
         sim, meas = paired_variables(res.columns, self.measured)
         M = len(self.variables)
@@ -184,7 +190,8 @@ def fit_parameters(model, inputs, params, names, *, bounds=None, starts=None, n_
     names : sequence of str
         Parameters to fit, e.g. ``["alpha", "k1"]``.
     bounds : dict, optional
-        ``{name: (lo, hi)}``; default :data:`FIT_BOUNDS`.
+        ``{name: (lo, hi)}``; default: the fit bounds in the parameter fields
+        (:func:`skatesim.parameters.fit_bounds`).
     starts : list of sequences, optional
         Explicit start points; default: the given values, then
         ``n_starts - 1`` points of a seeded Latin-hypercube in the bounds.
@@ -207,7 +214,8 @@ def fit_parameters(model, inputs, params, names, *, bounds=None, starts=None, n_
     unknown = [n for n in names if n not in known]
     if unknown:
         raise ParameterError(f"cannot fit unknown parameter(s) {', '.join(unknown)}; known: {', '.join(known)}")
-    bounds = {n: tuple((bounds or {}).get(n, FIT_BOUNDS.get(n, (None, None)))) for n in names}
+    own = fit_bounds(type(params))
+    bounds = {n: tuple((bounds or {}).get(n, own.get(n, (None, None)))) for n in names}
     missing = [n for n, b in bounds.items() if None in b]
     if missing:
         raise ParameterError(f"no fit bounds for {', '.join(missing)}")
@@ -316,7 +324,7 @@ def noise_bootstrap(model, trial, fit: FitResult, *, replicates: int = 5, seed: 
 
     inputs_options = dict(inputs_options or {})
     inputs = model.inputs_from(trial, **inputs_options)
-    res = model.simulate(inputs, fit.params)
+    res = simulate_fitted(model, inputs, fit.params)
     q = inputs.notes.get("fit_quality", {})
     sigma_pos = float(np.nanmedian([q[k]["rms"] for k in ("body_x", "body_y") if k in q])) if q else 0.0
     force_res = []

@@ -21,16 +21,18 @@ by :func:`to_paper_frame` / :func:`from_paper_frame`.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import numpy as np
 import pandas as pd
 
 from ..errors import ParameterError, SkatesimError
 from ..kinematics.contact import SwitchSchedule, detect_switches
-from ..parameters import resolve, validate_fields
+from ..parameters import param, parameter_info, resolve, validate_fields
 from ..kinematics.leg_extension import RelativeJets, leg_extension, steer_from_velocity
 from ..signals.fourier import PiecewiseSeries, fit_piecewise, fit_polynomial_piecewise
 from . import three_mass_equations as eqs
+from .base import Comparison, ModelResult
 
 NAME = "three-mass-2d"
 
@@ -43,14 +45,13 @@ SIDES = ("l", "r")
 # --------------------------------------------------------------------------- parameters
 @dataclass(frozen=True)
 class ThreeMassParams:
-    """Physical parameters of the three-mass model.
+    """Physical parameters of the three-mass model (Schwab, Fintelman & den Braver, Table 1).
 
     Parameters
     ----------
     mass : float
-        Total mass m of the skater, kg (measured; seed 000 Table 1:
-        66, 80, 77, 84 kg). No default: it must come from the trial's
-        metadata or the user.
+        Total mass m of the skater, kg (measured; Table 1: 66, 80, 77,
+        84 kg). No default: it must come from the trial's metadata or the user.
     alpha : float
         Mass distribution coefficient, -: body ``(1-alpha) m``, each skate
         ``alpha m / 2`` (section 3.4). Default 0.604 (Table 1, rider 1).
@@ -64,31 +65,46 @@ class ThreeMassParams:
         0.25 k1 v^2 / (m g) = 0.0049.
     g : float
         Gravitational acceleration, m/s^2. Default 9.81 (Table 1).
+
+    References
+    ----------
+    .. [schwab] Schwab, Fintelman & den Braver, Speed skating modeling (:mod:`skatesim.references`).
     """
 
-    mass: float
-    alpha: float = 0.604
-    k1: float = 0.160
-    mu: float = 0.005
-    g: float = 9.81
+    #: Mass layout of the generated equations (:func:`three_mass_equations.masses_and_drag`).
+    layout: ClassVar[str] = "three-mass"
+    #: Name of the mass-distribution coefficient in the generated functions' argument list.
+    mass_coefficient_name: ClassVar[str] = "alpha"
+
+    mass: float = param(None, "kg", (20.0, 250.0), "required: trial metadata 'mass' or --set mass=...",
+                        fit=(30.0, 150.0), doc="total mass of the skater")
+    alpha: float = param(0.604, "-", (0.0, 1.0), "default: Schwab et al. Table 1, rider 1", fit=(0.0, 1.0),
+                         doc="mass fraction of the two skates")
+    k1: float = param(0.160, "N s^2/m^2", (0.0, 2.0), "default: Schwab et al. Table 1, rider 1",
+                      fit=(0.1, 0.3), doc="air drag coefficient 1/2 rho C_d A")
+    mu: float = param(0.005, "-", (0.0, 0.2),
+                      "default: Schwab et al. section 3.5 80/20 air/ice split, rider 1 at 32 km/h (0.0049)",
+                      fit=(0.0, 0.05), doc="Coulomb ice friction coefficient")
+    g: float = param(9.81, "m/s^2", (9.7, 9.9), "default: Schwab et al. Table 1", fit=(9.7, 9.9),
+                     doc="gravitational acceleration")
 
     def __post_init__(self) -> None:
-        validate_fields(self, PARAMETER_INFO)
+        validate_fields(self)
+
+    @property
+    def mass_coefficient(self) -> float:
+        """The layout's mass-distribution coefficient (alpha here), -."""
+        return getattr(self, self.mass_coefficient_name)
 
 
-#: Unit, default, physical range and source of every parameter.
-PARAMETER_INFO = {
-    "mass": {"unit": "kg", "default": None, "range": (20.0, 250.0),
-             "source": "required: trial metadata 'mass' or --set mass=..."},
-    "alpha": {"unit": "-", "default": 0.604, "range": (0.0, 1.0),
-              "source": "default: seed 000 Table 1, rider 1"},
-    "k1": {"unit": "N s^2/m^2", "default": 0.160, "range": (0.0, 2.0),
-           "source": "default: seed 000 Table 1, rider 1"},
-    "mu": {"unit": "-", "default": 0.005, "range": (0.0, 0.2),
-           "source": "default: seed 000 section 3.5 80/20 air/ice split, rider 1 at 32 km/h (0.0049)"},
-    "g": {"unit": "m/s^2", "default": 9.81, "range": (9.7, 9.9),
-          "source": "default: seed 000 Table 1"},
-}
+#: Unit, default, physical range, fit bounds and source of every parameter (from the fields).
+PARAMETER_INFO = parameter_info(ThreeMassParams)
+
+
+def _field(name: str, **changes):
+    """A field of :class:`ThreeMassParams` declared again for a related model (same meaning)."""
+    i = {**PARAMETER_INFO[name], **changes}
+    return param(i["default"], i["unit"], i["range"], i["source"], fit=i["fit_bounds"], doc=i["doc"])
 
 
 def resolve_params(overrides=None, metadata=None) -> tuple[ThreeMassParams, dict]:
@@ -107,7 +123,7 @@ def resolve_params(overrides=None, metadata=None) -> tuple[ThreeMassParams, dict
     info : dict
         ``{name: {"value", "unit", "source"}}`` for the summary.
     """
-    return resolve(ThreeMassParams, PARAMETER_INFO, NAME, overrides, metadata)
+    return resolve(ThreeMassParams, None, NAME, overrides, metadata)
 
 
 # --------------------------------------------------------------------------- frames
@@ -414,8 +430,8 @@ def inputs_from(trial, *, switching: str = "auto", margin: float = 0.25, period=
 
 
 # --------------------------------------------------------------------------- result
-@dataclass(frozen=True)
-class ThreeMassResult:
+@dataclass(frozen=True, kw_only=True, eq=False)
+class ThreeMassResult(ModelResult):
     """Output of :func:`simulate`.
 
     Attributes
@@ -424,6 +440,8 @@ class ThreeMassResult:
         Sample times, s.
     columns : dict of name -> ndarray (N,)
         The ``results.csv`` columns (project frame, SI), see :data:`RESULT_COLUMNS`.
+    table : pandas.DataFrame
+        ``time`` and the columns in :data:`RESULT_COLUMNS` order, with units in ``attrs["units"]``.
     energy : dict
         Work of the legs, air drag, ice friction, switch losses, change of
         kinetic energy and the balance residual, J.
@@ -436,16 +454,10 @@ class ThreeMassResult:
     message : str
     """
 
-    t: np.ndarray
     columns: dict
-    energy: dict
-    strokes: list
-    diagnostics: dict
-    success: bool = True
-    message: str = ""
+    strokes: list = field(default_factory=list)
 
-    def to_pandas(self) -> pd.DataFrame:
-        """Results as a DataFrame, ``time`` first, in :data:`RESULT_COLUMNS` order."""
+    def _table(self) -> pd.DataFrame:
         data = {"time": self.t}
         data.update({k: self.columns[k] for k in RESULT_COLUMNS if k in self.columns})
         data.update({k: v for k, v in self.columns.items() if k not in data})
@@ -466,14 +478,13 @@ RESULT_COLUMNS = (
 
 
 def _param_tuple(p):
-    """Parameters in generated-function order; the mass coefficient is alpha or eta."""
-    c = p.alpha if hasattr(p, "alpha") else p.eta
-    return (p.mass, c, p.k1, p.mu, p.g)
+    """Parameters in generated-function order; the mass coefficient is the layout's (alpha or eta)."""
+    return (p.mass, p.mass_coefficient, p.k1, p.mu, p.g)
 
 
 def layout_of(params) -> str:
-    """Mass layout of a parameter set: ``three-mass`` (alpha) or ``two-mass`` (eta)."""
-    return "three-mass" if hasattr(params, "alpha") else "two-mass"
+    """Mass layout of a parameter set (a property of its class): ``three-mass`` or ``two-mass``."""
+    return type(params).layout
 
 
 def fit_initial_state(inputs: ThreeMassInputs, params: ThreeMassParams, *, window: float | None = None,
@@ -519,7 +530,7 @@ def fit_initial_state(inputs: ThreeMassInputs, params: ThreeMassParams, *, windo
         return np.array([x0[0], x0[1], v[0], -v[1]])
 
     def residual(z):
-        res = simulate(replace(short, initial_state=state(z[0])), params, substeps=substeps, initial="given")
+        res = simulate(replace(short, initial_state=state(z[0])), params, substeps=substeps)
         ex = res.columns["body_x"] - mx
         ey = res.columns["body_y"] - my
         # Offsets of the start position are free too (solved in closed form).
@@ -527,15 +538,27 @@ def fit_initial_state(inputs: ThreeMassInputs, params: ThreeMassParams, *, windo
 
     speed0 = float(np.dot(t_p, [x0[2], -x0[3]]))
     sol = least_squares(residual, [speed0], x_scale=[1.0], xtol=1e-10, ftol=1e-12)
-    final = simulate(replace(short, initial_state=state(sol.x[0])), params, substeps=substeps, initial="given")
+    final = simulate(replace(short, initial_state=state(sol.x[0])), params, substeps=substeps)
     out = state(sol.x[0])
     out[0] -= float(np.mean(final.columns["body_x"] - mx))
     out[1] -= float(np.mean(final.columns["body_y"] - my))
     return out
 
 
-def simulate(inputs: ThreeMassInputs, params: ThreeMassParams, *, substeps: int = 1,
-             initial: str = "fit") -> ThreeMassResult:
+def initial_state(inputs: ThreeMassInputs, params: ThreeMassParams, *, substeps: int = 1) -> ThreeMassInputs:
+    """``inputs`` with the initial state of :func:`fit_initial_state` (unchanged without measured positions).
+
+    This is the explicit step that :func:`skatesim.analyze` and the parameter
+    fit take before :func:`simulate`, which itself integrates from
+    ``inputs.initial_state`` as given.
+    """
+    from dataclasses import replace
+    if "body_x" not in inputs.measured:
+        return inputs
+    return replace(inputs, initial_state=fit_initial_state(inputs, params, substeps=substeps))
+
+
+def simulate(inputs: ThreeMassInputs, params: ThreeMassParams, *, substeps: int = 1) -> ThreeMassResult:
     """Integrate the model with fixed-step RK4 and velocity projection.
 
     The step is the sample interval divided by ``substeps`` (section 4.2:
@@ -553,11 +576,9 @@ def simulate(inputs: ThreeMassInputs, params: ThreeMassParams, *, substeps: int 
     params : ThreeMassParams
     substeps : int, default 1
         RK4 steps per sample interval.
-    initial : {"fit", "given"}
-        ``"fit"`` (default when the inputs carry measured body positions):
-        start from :func:`fit_initial_state`; ``"given"``: start from
-        ``inputs.initial_state`` (fitted position and velocity at the first
-        sample, as in the paper).
+
+    The integration starts from ``inputs.initial_state`` as given (pure
+    dynamics); :func:`initial_state` fits it to the measurement first.
 
     Returns
     -------
@@ -570,11 +591,7 @@ def simulate(inputs: ThreeMassInputs, params: ThreeMassParams, *, substeps: int 
     n = t_s.size
     pt = _param_tuple(params)
     sched = inputs.schedule
-    if initial not in ("fit", "given"):
-        raise ParameterError(f"initial must be 'fit' or 'given', got {initial!r}")
     x_init = inputs.initial_state
-    if initial == "fit" and "body_x" in inputs.measured:
-        x_init = fit_initial_state(inputs, params, substeps=substeps)
     segments = [(max(a, t_s[0]), min(b, t_s[-1]), s) for a, b, s in sched.segments()]
     segments = [seg for k, seg in enumerate(segments) if k == 0 or seg[0] < t_s[-1]]
     # Fine grid: every sample interval split into `substeps` equal steps.
@@ -782,3 +799,116 @@ def _strokes(inputs: ThreeMassInputs, cols: dict, states: np.ndarray) -> list:
             "speed_mean": float((cols["body_x"][i1] - cols["body_x"][idx[0]]) / dur) if dur > 0 else float("nan"),
         })
     return out
+
+
+# --------------------------------------------------------------------------- the model object
+def metrics_frame(errors: dict) -> pd.DataFrame:
+    """:func:`skatesim.comparison.error_measures` as a DataFrame by variable (E, R, RMSE, ..., unit)."""
+    rows = {v: {k: m.get(k) for k in ("unit", "E", "E_normalised", "R", "RMSE", "mean_error", "sd_error",
+                                      "pearson_r", "characteristic")}
+            for v, m in errors["variables"].items()}
+    df = pd.DataFrame.from_dict(rows, orient="index")
+    df.index.name = "variable"
+    return df
+
+
+class SpeedSkatingModel:
+    """The ``three-mass-2d`` model object (:class:`skatesim.models.base.Model`).
+
+    ``two-mass-3d`` is the same class with its own parameter type and steps.
+    """
+
+    name = NAME
+    Params = ThreeMassParams
+    references = ("schwab",)
+    report = "speed-skating"
+    description = "2D three-point-mass speed skater driven by leg extension (Schwab, Fintelman & den Braver)"
+
+    def __init__(self, module=None):
+        import sys
+        self._m = module or sys.modules[__name__]
+
+    def __repr__(self) -> str:
+        return f"<skatesim model {self.name!r}: {self.description}>"
+
+    # The contract -------------------------------------------------------
+    def resolve_params(self, overrides=None, metadata=None):
+        return resolve(self.Params, None, self.name, overrides, metadata)
+
+    def inputs_from(self, trial, *, switching: str = "auto", n_harmonics="auto", margin: float = 0.25,
+                    period="pair"):
+        return self._m.inputs_from(trial, switching=switching, n_harmonics=n_harmonics, margin=margin,
+                                   period=period)
+
+    def initial_state(self, inputs, params, *, substeps: int = 1):
+        return initial_state(inputs, params, substeps=substeps)
+
+    def simulate(self, inputs, params, *, substeps: int = 1):
+        return self._m.simulate(inputs, params, substeps=substeps)
+
+    def compare(self, result, inputs):
+        from ..comparison import error_measures
+        errors = error_measures(result.columns, inputs.measured)
+        return Comparison(table=metrics_frame(errors), objective=errors["J_min"],
+                          objective_name="J_min (Schwab et al. eq. 24)", details=errors)
+
+    def tables(self, inputs, result) -> dict:
+        """``measured`` and ``inputs`` DataFrames for the report (same time base as the result)."""
+        t = inputs.time
+        cols = result.columns
+        measured = pd.DataFrame({"time": t, **{k: v for k, v in inputs.measured.items()}})
+        inputs_df = pd.DataFrame({"time": t, "u_l": cols["u_l"], "v_l": cols["v_l"], "steer_l": cols["skate_l_steer"],
+                                  "u_r": cols["u_r"], "v_r": cols["v_r"], "steer_r": cols["skate_r_steer"],
+                                  **inputs.samples})
+        return {"measured": measured, "inputs": inputs_df}
+
+    def summarize(self, trial, inputs, params, provenance, result, comparison, settings) -> dict:
+        from ..comparison import table1
+        from ..kinematics.contact import double_stance
+        from ..physiology import Limits, check_limits
+
+        warnings = []
+        if all(inputs.lean.get(s) is None for s in "lr"):
+            warnings.append("the trial has no lean angles (skate_l_lean, skate_r_lean): local normal forces "
+                            "are not computed and J_min leaves them out")
+        elif not all(f"skate_{s}_normal" in inputs.measured for s in "lr"):
+            warnings.append("the trial has no measured normal forces: J_min leaves them out")
+        for name, q in inputs.notes.get("fit_quality", {}).items():
+            if q["r_min"] is not None and np.isfinite(q["r_min"]) and q["r_min"] < 0.8:
+                warnings.append(f"the eq. 16 fit of {name} is poor (Pearson r {q['r_min']:.2f} on some stroke); "
+                                "check that signal for jumps or noise")
+        results = result.columns
+        physiology, phys_warnings = check_limits(result.table, result.strokes, settings.get("limits") or Limits())
+        warnings += phys_warnings
+        t = inputs.time
+        duration = float(t[-1] - t[0])
+        x = np.asarray(results["body_x"], float)
+        complete = [s for s in result.strokes if s["complete"]]
+        errors = comparison.details
+        return {
+            "settings": {"switching": settings.get("switching", "auto"),
+                         "n_harmonics": settings.get("n_harmonics", "auto"),
+                         "substeps": settings.get("substeps", 1),
+                         "period": inputs.notes.get("period"), "period_s": inputs.notes.get("period_s"),
+                         "margin": inputs.notes.get("margin"), "steer_source": inputs.notes.get("steer_source"),
+                         "initial_state": "speed along the first blade fitted to the first stroke "
+                                          "(skatesim.models.three_mass_2d.initial_state)"},
+            "switching": {"method": inputs.schedule.method, "times": inputs.schedule.times.tolist(),
+                          "sides": list(inputs.schedule.sides)},
+            "mean_speed": float((x[-1] - x[0]) / duration),
+            "mean_speed_kmh": float((x[-1] - x[0]) / duration) * 3.6,
+            "mean_speed_measured": float((inputs.measured["body_x"][-1] - inputs.measured["body_x"][0]) / duration),
+            "stroke_time_mean": float(np.mean([s["duration"] for s in complete])) if complete else None,
+            "strokes": result.strokes,
+            "physiology": physiology,
+            "metrics": errors,
+            "table1": table1(errors),
+            "double_stance": double_stance(trial, inputs.schedule, mass=params.mass, g=params.g),
+            "energy": result.energy,
+            "fit_quality": inputs.notes.get("fit_quality"),
+            "warnings": warnings,
+        }
+
+
+#: The ``three-mass-2d`` model (registered in :data:`skatesim.models.MODELS`).
+MODEL = SpeedSkatingModel()

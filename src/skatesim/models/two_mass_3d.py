@@ -24,12 +24,14 @@ Frames: seed 001 has Y along the lane and X across it; the project frame
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass, replace
+from typing import ClassVar
 
 import numpy as np
 
 from ..errors import ParameterError
-from ..parameters import resolve, validate_fields
+from ..parameters import param, parameter_info, resolve, validate_fields
 from . import three_mass_2d as tm
 from .three_mass_2d import SIDES, ThreeMassResult, fit_across_switches
 
@@ -38,20 +40,9 @@ NAME = "two-mass-3d"
 #: Trial signals the model needs (project frame, m).
 REQUIRED_SIGNALS = tm.REQUIRED_SIGNALS + ("body_z",)
 
-# mass, k1, mu and g mean the same as in three-mass-2d; only eta is this model's own.
-PARAMETER_INFO = {
-    "mass": tm.PARAMETER_INFO["mass"],
-    "eta": {"unit": "-", "default": 0.5, "range": (0.0, 1.0),
-            "source": "default: seed 001 section 2.3 (mass distributed equally over B and S)"},
-    "k1": {**tm.PARAMETER_INFO["k1"], "source": "default: seed 000 Table 1, rider 1 (seed 001 prints no value)"},
-    "mu": tm.PARAMETER_INFO["mu"],
-    "g": {**tm.PARAMETER_INFO["g"], "source": "default: standard gravity"},
-}
-
-
 @dataclass(frozen=True)
 class TwoMassParams:
-    """Physical parameters of the two-mass model.
+    """Physical parameters of the two-mass model (van der Kruk et al.).
 
     Parameters
     ----------
@@ -59,29 +50,43 @@ class TwoMassParams:
         Total mass m, kg (no default).
     eta : float
         Mass distribution: skate S ``eta m``, body B ``(1 - eta) m``, -.
-        Default 0.5 (seed 001).
+        Default 0.5 (van der Kruk et al. section 2.3: "distributed equally").
     k1 : float
-        Air drag coefficient on B, N s^2/m^2. Default 0.160 (seed 000
-        Table 1, rider 1; seed 001 prints none).
+        Air drag coefficient on B, N s^2/m^2. Default 0.160 (Schwab et al.
+        Table 1, rider 1; van der Kruk et al. print none).
     mu : float
         Coulomb ice friction coefficient, -. Default 0.005 (as three-mass-2d).
     g : float
         m/s^2, default 9.81.
+
+    References
+    ----------
+    .. [vanderkruk] van der Kruk et al., Two body dynamic model for speed skating (:mod:`skatesim.references`).
     """
 
-    mass: float
-    eta: float = 0.5
-    k1: float = 0.160
-    mu: float = 0.005
-    g: float = 9.81
+    layout: ClassVar[str] = "two-mass"
+    mass_coefficient_name: ClassVar[str] = "eta"
+    mass_coefficient = tm.ThreeMassParams.mass_coefficient
+
+    mass: float = tm._field("mass")
+    eta: float = param(0.5, "-", (0.0, 1.0),
+                       "default: van der Kruk et al. section 2.3 (mass distributed equally over B and S)",
+                       fit=(0.0, 1.0), doc="mass fraction of the active skate")
+    k1: float = tm._field("k1", source="default: Schwab et al. Table 1, rider 1 (van der Kruk et al. print none)")
+    mu: float = tm._field("mu")
+    g: float = tm._field("g", source="default: standard gravity")
 
     def __post_init__(self) -> None:
-        validate_fields(self, PARAMETER_INFO)
+        validate_fields(self)
+
+
+#: mass, k1, mu and g mean the same as in three-mass-2d; only eta is this model's own.
+PARAMETER_INFO = parameter_info(TwoMassParams)
 
 
 def resolve_params(overrides=None, metadata=None):
     """Parameters from ``--set``, then the trial's mass, then the defaults above."""
-    return resolve(TwoMassParams, PARAMETER_INFO, NAME, overrides, metadata)
+    return resolve(TwoMassParams, None, NAME, overrides, metadata)
 
 
 def to_paper_frame(x, y):
@@ -133,7 +138,11 @@ def inputs_from(trial, *, switching: str = "auto", margin: float = 0.25, period=
     return replace(base, measured=measured, vertical={"z": z}, notes=notes)
 
 
-def simulate(inputs, params: TwoMassParams, *, substeps: int = 1, initial: str = "fit") -> ThreeMassResult:
+#: Fitting the initial state is the planar model's (the height is prescribed, not fitted).
+initial_state = tm.initial_state
+
+
+def simulate(inputs, params: TwoMassParams, *, substeps: int = 1) -> ThreeMassResult:
     """Integrate the horizontal dynamics (shared RK4 loop) and solve the vertical forces.
 
     Returns
@@ -151,7 +160,7 @@ def simulate(inputs, params: TwoMassParams, *, substeps: int = 1, initial: str =
         raise ParameterError("two-mass-3d needs TwoMassParams (mass, eta, k1, mu, g)")
     if "z" not in inputs.vertical:
         raise ParameterError("two-mass-3d needs inputs with the body height: use two_mass_3d.inputs_from")
-    res = tm.simulate(inputs, params, substeps=substeps, initial=initial)
+    res = tm.simulate(inputs, params, substeps=substeps)
     t = res.t
     z = inputs.vertical["z"]
     zb, vz, az = z(t), z(t, 1), z(t, 2)
@@ -190,3 +199,16 @@ def simulate(inputs, params: TwoMassParams, *, substeps: int = 1, initial: str =
     energy["vertical_input_jump"] = jump
     energy["delta_vertical_energy"] = float(e(z.pieces[-1], t[-1:])[0] - e(z.pieces[0], t[:1])[0])
     return replace(res, columns=cols, energy=energy)
+
+
+class TwoMass3D(tm.SpeedSkatingModel):
+    """The ``two-mass-3d`` model object: the speed-skating model with van der Kruk et al.'s layout and height."""
+
+    name = NAME
+    Params = TwoMassParams
+    references = ("vanderkruk", "schwab")
+    description = "3D two-mass speed skater driven by leg extension (van der Kruk et al.)"
+
+
+#: The ``two-mass-3d`` model (registered in :data:`skatesim.models.MODELS`).
+MODEL = TwoMass3D(sys.modules[__name__])

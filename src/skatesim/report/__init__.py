@@ -16,6 +16,30 @@ from .figures import (
 )
 from .html import build_figures, render_report, write_report
 
+#: Report kinds (a model's ``report`` attribute) -> (summary formatter, report writer), as
+#: "module:function" imported on use; a formatter of None means the speed-skating text.
+REPORTS = {
+    "speed-skating": (None, "skatesim.report.html:write_report"),
+    "markerless": ("skatesim.report.markerless:format_markerless_summary",
+                   "skatesim.report.markerless:write_markerless_report"),
+    "ski": ("skatesim.report.ski:format_ski_summary", "skatesim.report.ski:write_ski_report"),
+    "generic": ("skatesim.report.generic:format_generic_summary", "skatesim.report.generic:write_generic_report"),
+}
+
+
+def report_hooks(kind: str):
+    """(summary formatter or None, report writer) of a report kind; unknown kinds get the generic report."""
+    import importlib
+
+    def load(spec):
+        if spec is None:
+            return None
+        module, name = spec.split(":")
+        return getattr(importlib.import_module(module), name)
+
+    fmt, writer = REPORTS.get(kind, REPORTS["generic"])
+    return load(fmt), load(writer)
+
 __all__ = [
     "fig_leg_extensions",
     "fig_body_kinematics",
@@ -27,4 +51,6 @@ __all__ = [
     "build_figures",
     "render_report",
     "write_report",
+    "REPORTS",
+    "report_hooks",
 ]

@@ -11,7 +11,7 @@ import sys
 from importlib import resources
 from pathlib import Path
 
-from ..errors import SkatesimError
+from ..errors import ParameterError, SkatesimError
 
 #: name -> one-line description (shown by ``skatesim examples``).
 EXAMPLES = {
@@ -59,12 +59,25 @@ def examples_dir() -> Path:
 def example_path(name: str) -> Path:
     """Path of a bundled example's CSV; clear error for an unknown name."""
     if name not in EXAMPLES:
-        raise SkatesimError(f"unknown example {name!r}; bundled examples: {', '.join(EXAMPLES)} "
+        raise ParameterError(f"unknown example {name!r}; bundled examples: {', '.join(EXAMPLES)} "
                             "(list them with 'skatesim examples')")
     path = examples_dir() / f"{name}.csv"
     if not path.exists():
         raise SkatesimError(f"bundled example file {path} is missing; reinstall skatesim")
     return path
+
+
+def example(name: str):
+    """The bundled example ``name`` as a :class:`~skatesim.trial.Trial` (``skatesim examples`` lists them).
+
+    Examples
+    --------
+    >>> from skatesim.virtual.examples import example
+    >>> example("speed-skating-straight").metadata["mass"]
+    66.0
+    """
+    from ..io.native import read_trial
+    return read_trial(example_path(name))
 
 
 def _recipe(name: str):
