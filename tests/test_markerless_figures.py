@@ -1,4 +1,4 @@
-"""Tests of the markerless-kinematics figures (seed 002, Figs. 2-4)."""
+"""Tests of the markerless-kinematics figures (Zhu et al., Figs. 2-4)."""
 
 import io
 
@@ -75,3 +75,27 @@ def test_stroke_figure_marks_events():
     _png(fig)
     with pytest.raises(ParameterError, match="StrokeEvents"):
         fig_stroke_detection(T, kl, kr, dz, {"strokes": []})
+
+
+def test_report_of_a_com_level_analysis(tmp_path):
+    """The point-mass-grf report without keypoints: no raw-COM or stroke-detection figure, the rest."""
+    from skatesim.analysis import analyze, write_analysis
+    from skatesim.io.native import read_trial
+    from skatesim.kinematics.keypoints import keypoint_array
+    from skatesim.kinematics.pose import pose_angles
+    from skatesim.trial import Trial
+    from skatesim.virtual.examples import example_path
+
+    ex = read_trial(example_path("speed-skating-markerless"))
+    ang = pose_angles(keypoint_array(ex))
+    sig = {f"com_{a}": ex[f"true_com_{a}"] for a in "xyz"}
+    sig.update({k: ang[k] for k in ("skate_l_steer", "skate_l_lean", "skate_r_steer", "skate_r_lean")})
+    sig.update({f"skate_{s}_contact": ex[f"skate_{s}_contact"] for s in "lr"})
+    trial = Trial(ex.time, sig, metadata={"mass": 80.0}, name="com-level")
+    a = analyze(trial, model="point-mass-grf")
+    write_analysis(a, tmp_path / "out")
+    names = {p.name for p in (tmp_path / "out").iterdir()}
+    assert {"report.html", "fig_pose.png", "fig_forces_unoptimized.png", "fig_com_approaches.png"} <= names
+    assert not {"fig_com.png", "fig_strokes.png", "fig_forces_optimized.png"} & names
+    html = (tmp_path / "out" / "report.html").read_text()
+    assert "Table 2 layout" in html and "com-level" in html

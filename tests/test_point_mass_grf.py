@@ -1,21 +1,27 @@
-"""The point-mass-grf model end to end on virtual markerless trials with known forces."""
+"""The point-mass-grf model (Zhu et al.) end to end on virtual markerless trials with known forces."""
 
 import json
 
 import numpy as np
 import pytest
 
-from skatesim.errors import MissingSignalError
+from skatesim.analysis import analyze
+from skatesim.errors import MissingSignalError, ParameterError
 from skatesim.grf import curves, kinetics
 from skatesim.grf.blade import FORCE_COLUMNS
 from skatesim.grf.drag import QuadraticDrag
 from skatesim.grf.ga import GASettings
+from skatesim.io.native import read_trial
 from skatesim.markerless import analyze_markerless
 from skatesim.models import point_mass_grf as pm
+from skatesim.models.base import check_model
 from skatesim.trial import Trial
+from skatesim.virtual.examples import example_path
 from skatesim.virtual.markerless import make_markerless_trial
 
 SMALL_GA = GASettings(nind=80, subpop=4, maxgen=40, seed=3)
+TINY_GA = GASettings(nind=40, subpop=4, maxgen=3, seed=1)
+MODEL = "point-mass-grf"
 
 
 @pytest.fixture(scope="module")
@@ -86,7 +92,7 @@ def test_exact_solver_matches_lsq_linear_on_the_model(noisy):
 
 def test_optimisation_reduces_the_error_and_recovers_forces(noisy):
     trial, truth = noisy
-    a = analyze_markerless(trial, optimize=True, ga=SMALL_GA)
+    a = analyze(trial, model=MODEL, optimize=True, ga=SMALL_GA)
     s = a.summary
     uo, o = s["approaches"]["unoptimized"], s["approaches"]["optimized"]
     assert o["J"] < uo["J"] and s["error_reduction_percent"] > 80
@@ -107,7 +113,7 @@ def test_optimisation_reduces_the_error_and_recovers_forces(noisy):
 def test_newton_second_law_on_the_outputs(noisy):
     """m a of the simulated COM equals the ice forces reported + drag + gravity."""
     trial, _ = noisy
-    a = analyze_markerless(trial, optimize=False)
+    a = analyze(trial, model=MODEL, optimize=False)
     r = a.results
     m = trial.metadata["mass"]
     t = r["time"].to_numpy()
@@ -124,19 +130,38 @@ def test_newton_second_law_on_the_outputs(noisy):
 def test_same_seed_same_result_and_seed_matters(noisy):
     trial, _ = noisy
     tiny = GASettings(nind=40, subpop=4, maxgen=8, seed=5)
-    a1 = analyze_markerless(trial, optimize=True, ga=tiny)
-    a2 = analyze_markerless(trial, optimize=True, ga=tiny)
+    a1 = analyze(trial, model=MODEL, optimize=True, ga=tiny)
+    a2 = analyze(trial, model=MODEL, optimize=True, ga=tiny)
     np.testing.assert_array_equal(a1.results["skate_l_normal"], a2.results["skate_l_normal"])
-    a3 = analyze_markerless(trial, optimize=True, ga=GASettings(nind=40, subpop=4, maxgen=8, seed=6))
+    assert a1.summary["diagnostics"]["genetic_algorithm"]["seed"] == 5
+    a3 = analyze(trial, model=MODEL, optimize=True, ga=GASettings(nind=40, subpop=4, maxgen=8, seed=6))
     assert not np.array_equal(a1.results["skate_l_normal"], a3.results["skate_l_normal"])
 
 
 def test_com_level_input_without_keypoints(clean):
     trial, truth = clean
     com_trial = _com_trial(trial, truth)
-    a = analyze_markerless(com_trial, optimize=True, ga=SMALL_GA)
+    a = analyze(com_trial, model=MODEL, optimize=True, ga=SMALL_GA)
     assert a.summary["input"] == "com"
     assert a.summary["approaches"]["optimized"]["J"] < a.summary["approaches"]["unoptimized"]["J"]
+    # the strokes are the contact runs: the table's contact flags are the trial's
+    for s in "lr":
+        np.testing.assert_array_equal(a.results[f"skate_{s}_contact"], com_trial[f"skate_{s}_contact"])
+    units = a.results.attrs["units"]
+    assert set(units) == set(a.results.columns) and units["skate_l_normal"] == "N"
+    # the true forces of the COM-level trial are compared with, row by row
+    assert {"com_x", "com_vz", *FORCE_COLUMNS} <= set(a.metrics.index)
+    assert a.metrics.loc["skate_r_lateral", "unit"] == "N"
+    fe = a.summary["approaches"]["optimized"]["force_error_vs_measured"]
+    assert a.metrics.loc["skate_r_lateral", "RMSE"] == pytest.approx(fe["skate_r_lateral"]["rmse_N"], rel=1e-12)
+    # the same trial without forces: nothing to compare the forces with, only the COM rows
+    no_forces = Trial(com_trial.time, {c: com_trial[c] for c in com_trial.columns if c not in FORCE_COLUMNS},
+                      metadata={"mass": 80.0}, name="com-level, no forces")
+    b = analyze(no_forces, model=MODEL)
+    assert list(b.metrics.index) == ["com_x", "com_y", "com_z", "com_vx", "com_vy", "com_vz"]
+    assert "force_error_vs_measured" not in b.summary["approaches"]["unoptimized"]
+    assert b.summary["metrics"]["objective"] == pytest.approx(
+        b.summary["approaches"]["unoptimized"]["fitness_eq18"], rel=1e-12)
 
 
 def test_missing_signals_are_named(clean):
@@ -148,7 +173,7 @@ def test_missing_signals_are_named(clean):
 
 def test_summary_is_strict_json(noisy):
     trial, _ = noisy
-    a = analyze_markerless(trial, optimize=True, ga=GASettings(nind=40, subpop=4, maxgen=3, seed=1))
+    a = analyze(trial, model=MODEL, optimize=True, ga=TINY_GA)
     from skatesim.io.jsonsafe import dumps
     d = json.loads(dumps(a.summary))
     for k in ("unoptimized", "optimized"):
@@ -189,7 +214,7 @@ def test_cli_refuses_a_trial_without_keypoints(tmp_path, capsys):
 
 
 def test_trc_in_the_papers_axes_gives_the_same_strokes(tmp_path):
-    """Frame conversion at the boundary: keypoints written in seed 002's axes (mm) read back equal."""
+    """Frame conversion at the boundary: keypoints written in the axes of Zhu et al. (mm) read back equal."""
     from skatesim.io.trc import read_trc
     from skatesim.kinematics.keypoints import KEYPOINTS, keypoint_array, project_to_paper
     trial, _ = make_markerless_trial(noise=0.002, seed=4, name="trc")
@@ -220,10 +245,12 @@ def test_air_drag_law_is_pluggable(noisy):
         def describe(self):
             return "doubled"
 
-    base = analyze_markerless(trial)
-    more = analyze_markerless(trial, drag=Doubled(0.32))
+    base = analyze(trial, model=MODEL)
+    more = analyze(trial, model=MODEL, drag=Doubled(0.32))
     assert more.summary["drag_law"] == "doubled"
     assert more.results["com_sim_vx"].iloc[-1] < base.results["com_sim_vx"].iloc[-1]
+    # the air takes twice the work at (nearly) the same speed
+    assert more.result.energy["work_air"] < 1.8 * base.result.energy["work_air"] < 0
 
 
 def test_ga_fitness_is_the_reported_eq18(noisy):
@@ -238,3 +265,123 @@ def test_ga_fitness_is_the_reported_eq18(noisy):
     p, v, _ = kinetics.integrate(inputs.time, a_ice, inputs.com[0], inputs.vel[0], params.mass,
                                  QuadraticDrag(params.k))
     assert fitness(X)[0] == pytest.approx(pm.error_measures(inputs, p, v)["fitness"], rel=1e-10)
+
+
+# ------------------------------------------------------------------ the model object
+@pytest.fixture(scope="module")
+def example():
+    return read_trial(example_path("speed-skating-markerless"))
+
+
+def test_model_object_follows_the_contract():
+    from skatesim.models import get_model
+    model = get_model(MODEL)
+    assert model is pm.MODEL and check_model(model) == []
+    assert model.references == ("zhu",) and model.report == "markerless"
+    assert pm.PARAMETER_INFO["k"]["unit"] == "N s^2/m^2" and pm.PARAMETER_INFO["mass"]["default"] is None
+    assert all("seed" not in i["source"] for i in pm.PARAMETER_INFO.values())
+
+
+@pytest.mark.parametrize("optimize", [False, True])
+def test_analyze_equals_the_model_steps_by_hand(example, optimize):
+    """skatesim.analyze is resolve -> inputs_from -> initial_state -> simulate -> compare, nothing more."""
+    ga_settings = GASettings(nind=40, subpop=4, maxgen=4, seed=2)
+    opts = {"optimize": True, "ga": ga_settings} if optimize else {}
+    a = analyze(example, model=MODEL, **opts)
+    m = pm.MODEL
+    params, _ = m.resolve_params(None, example.metadata)
+    inputs = m.initial_state(m.inputs_from(example, params=params), params)
+    result = m.simulate(inputs, params, **opts)
+    comparison = m.compare(result, inputs)
+    assert a.comparison.objective == comparison.objective
+    assert a.comparison.objective_name == "fitness (Zhu et al. eq. 18)"
+    final = "optimized" if optimize else "unoptimized"
+    assert a.summary["metrics"]["objective"] == pytest.approx(a.summary["approaches"][final]["fitness_eq18"],
+                                                              rel=1e-12)
+    np.testing.assert_array_equal(a.results[list(FORCE_COLUMNS)].to_numpy(), result.approach.forces)
+    np.testing.assert_array_equal(a.results[list(FORCE_COLUMNS)].to_numpy(), result.table[list(FORCE_COLUMNS)])
+    assert repr(result) == "<GrfResult: 380 samples, 0.000-2.527 s, ok>"
+    # the eq. 18 fitness is that of the GA's objective function at the final curve variables
+    fitness, _ = pm.fitness_function(inputs, params)
+    if optimize:
+        assert a.comparison.objective == pytest.approx(fitness(result.approach.params.reshape(1, -1))[0], rel=1e-10)
+        assert a.summary["diagnostics"]["genetic_algorithm"]["generations"] == 4
+    # the former entry point gives the same analysis
+    old = analyze_markerless(example, **opts)
+    np.testing.assert_array_equal(old.results.to_numpy(), a.results.to_numpy())
+    assert old.summary["approaches"][final]["J"] == a.summary["approaches"][final]["J"]
+
+
+def test_result_and_tables_have_a_unit_for_every_column(example):
+    a = analyze(example, model=MODEL, optimize=True, ga=TINY_GA)
+    for df in (a.results, a.measured, a.inputs):
+        units = df.attrs["units"]
+        assert list(units) == list(df.columns)
+        assert all(isinstance(u, str) and u for u in units.values())
+    u = a.results.attrs["units"]
+    assert (u["time"], u["com_sim_x"], u["com_sim_vy"], u["skate_l_normal"], u["skate_r_force_z"],
+            u["skate_l_contact"], u["unopt_skate_r_lateral"]) == ("s", "m", "m/s", "N", "N", "-", "N")
+    assert a.summary["column_units"] == u
+    assert a.metrics.loc["com_vx", "unit"] == "m/s" and a.metrics.loc["com_z", "unit"] == "m"
+    assert a.inputs.attrs["units"]["knee_l_angle"] == "rad" and a.measured.attrs["units"]["com_az"] == "m/s^2"
+    assert list(a.results.columns) == ["time", *pm.RESULT_COLUMNS,
+                                       *[f"unopt_com_sim_{c}" for c in "xyz"], *[f"unopt_{c}" for c in FORCE_COLUMNS]]
+
+
+def test_comparison_is_the_papers_error_measures(example):
+    """R (eq. 19), E (eq. 17) and the eq. 18 fitness, recomputed from the table's columns."""
+    a = analyze(example, model=MODEL)
+    r = a.results
+    meas = a.measured
+    mt = a.metrics
+    sim = {"com_x": r["com_sim_x"], "com_y": r["com_sim_y"], "com_z": r["com_sim_z"],
+           "com_vx": r["com_sim_vx"], "com_vy": r["com_sim_vy"], "com_vz": r["com_sim_vz"]}
+    for v, y in sim.items():
+        e = y.to_numpy() - meas[v].to_numpy()
+        assert mt.loc[v, "R"] == pytest.approx(np.mean(np.abs(e)), rel=1e-12)
+        assert mt.loc[v, "RMSE"] == pytest.approx(np.sqrt(np.mean(e ** 2)), rel=1e-12)
+        assert mt.loc[v, "E"] == pytest.approx(np.mean(e ** 2) / mt.loc[v, "characteristic"] ** 2, rel=1e-12)
+    assert mt.loc["com_y", "characteristic"] == pytest.approx(np.ptp(meas["com_y"]), rel=1e-12)
+    assert mt.loc["com_vx", "characteristic"] == pytest.approx(np.mean(np.abs(meas["com_vx"])), rel=1e-12)
+    assert a.comparison.objective == pytest.approx(mt.loc[["com_x", "com_y", "com_z"], "E"].sum(), rel=1e-12)
+    assert a.comparison.details["J_percent"] == pytest.approx(100 * mt.loc[list(sim), "E"].mean(), rel=1e-12)
+    # the trial's (true) forces are compared with, in N and % body weight
+    W = 80.0 * 9.81
+    for c in FORCE_COLUMNS:
+        e = r[c].to_numpy() - meas[c].to_numpy()
+        assert mt.loc[c, "RMSE"] == pytest.approx(np.sqrt(np.mean(e ** 2)), rel=1e-12)
+        assert mt.loc[c, "rmse_pct_bw"] == pytest.approx(100 * mt.loc[c, "RMSE"] / W, rel=1e-12)
+
+
+def test_energy_balance_of_the_simulated_com(example):
+    """The works of the skate, friction, air and gravity forces add up to the change of kinetic energy."""
+    a = analyze(example, model=MODEL, optimize=True, ga=TINY_GA)
+    e = a.result.energy
+    assert a.summary["energy"] == pytest.approx(e)
+    scale = abs(e["work_skates"]) + abs(e["work_air"]) + abs(e["work_ice"])
+    assert abs(e["residual"]) < 1e-9 * scale
+    r = a.results
+    m, g = 80.0, 9.81
+    assert e["work_gravity"] == pytest.approx(-m * g * (r["com_sim_z"].iloc[-1] - r["com_sim_z"].iloc[0]), rel=1e-9)
+    v0 = r[["com_sim_vx", "com_sim_vy", "com_sim_vz"]].iloc[0].to_numpy()
+    v1 = r[["com_sim_vx", "com_sim_vy", "com_sim_vz"]].iloc[-1].to_numpy()
+    assert e["delta_kinetic"] == pytest.approx(0.5 * m * (v1 @ v1 - v0 @ v0), rel=1e-12)
+    # friction and air only take energy; the skates deliver what they take
+    assert e["work_ice"] < 0 and e["work_air"] < 0 and e["work_skates"] > 0
+    # friction is mu F_N along the blade: |work_ice| ~ mu * (mean normal force) * distance
+    dist = r["com_sim_x"].iloc[-1] - r["com_sim_x"].iloc[0]
+    mean_normal = np.mean(r["skate_l_normal"] + r["skate_r_normal"])
+    assert -e["work_ice"] == pytest.approx(0.005 * mean_normal * dist, rel=0.05)
+
+
+def test_progress_bar_and_unknown_options(example, capsys):
+    analyze(example, model=MODEL, optimize=True, ga=GASettings(nind=40, subpop=4, maxgen=10, seed=0),
+            show_progress=True)
+    err = capsys.readouterr().err
+    assert "genetic algorithm" in err
+    analyze(example, model=MODEL, optimize=True, ga=TINY_GA)
+    assert "genetic algorithm" not in capsys.readouterr().err
+    with pytest.raises(ParameterError, match="optimise.*its options:.*optimize"):
+        analyze(example, model=MODEL, optimise=True)
+    with pytest.raises(ParameterError, match="unknown parameter"):
+        analyze(example, model=MODEL, overrides={"k1": 0.2})

@@ -1,4 +1,4 @@
-"""The virtual markerless skater (seed 002): consistency of keypoints, COM, forces and angles.
+"""The virtual markerless skater (Zhu et al.): consistency of keypoints, COM, forces and angles.
 
 Each test checks a physical or geometric property against an independent
 computation: the Table-5 COM of the generated keypoints against the integrated
@@ -115,7 +115,7 @@ def test_motion_is_a_plausible_steady_straight_skate(exact):
         m = (truth.time >= s.t_on) & (truth.time <= s.t_off)
         y = truth.com[m, 1]
         assert (y.max() - truth.com[:, 1].mean() if s.side == "l" else truth.com[:, 1].mean() - y.min()) > 0.1
-    # strokes alternate, double stances inside seed 002's [1/15, 1/5] s
+    # strokes alternate, double stances inside the [1/15, 1/5] s of Zhu et al.
     sides = [s.side for s in truth.strokes]
     assert all(a != b for a, b in zip(sides, sides[1:]))
     for a, b in zip(truth.strokes, truth.strokes[1:]):
@@ -223,7 +223,7 @@ def test_pose_angles_recover_the_truth_steer_and_lean(exact):
     for k, side in enumerate("lr"):
         np.testing.assert_allclose(ang[f"skate_{side}_steer"], truth.steer[:, k], atol=1e-10)
         np.testing.assert_allclose(ang[f"skate_{side}_lean"], truth.lean[:, k], atol=1e-10)
-    # seed 002's ranges on the ice: outward steer 0..10 deg, lean from the outer edge at
+    # the ranges of Zhu et al. on the ice: outward steer 0..10 deg, lean from the outer edge at
     # touchdown (-10..-20 deg) to 40..50 deg at push-off
     for s in truth.strokes[1:-1]:
         k = 0 if s.side == "l" else 1

@@ -67,7 +67,7 @@ class Model(Protocol):
                   comparison: "Comparison", settings: dict) -> dict: ...
 
 
-@dataclass(frozen=True, kw_only=True, eq=False)
+@dataclass(frozen=True, kw_only=True, eq=False, repr=False)
 class ModelResult:
     """Base of every model's result.
 

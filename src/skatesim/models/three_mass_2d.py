@@ -430,7 +430,7 @@ def inputs_from(trial, *, switching: str = "auto", margin: float = 0.25, period=
 
 
 # --------------------------------------------------------------------------- result
-@dataclass(frozen=True, kw_only=True, eq=False)
+@dataclass(frozen=True, kw_only=True, eq=False, repr=False)
 class ThreeMassResult(ModelResult):
     """Output of :func:`simulate`.
 

@@ -1,7 +1,8 @@
-"""Report of a ``point-mass-grf`` analysis: Figs. 2–7 of seed 002 and Tables 2–3.
+"""Report of a ``point-mass-grf`` analysis: Figs. 2–7 and Tables 2–3 of Zhu et al.
 
 :func:`write_markerless_report` writes ``fig_*.png`` and a self-contained
-``report.html`` into a folder, from the analysis' summary and data frames.
+``report.html`` into a folder, from the analysis' summary and data frames;
+:func:`format_markerless_summary` is the terminal text.
 """
 
 from __future__ import annotations
@@ -11,7 +12,7 @@ import numpy as np
 from ..grf.blade import FORCE_COLUMNS
 from .html import table_html, write_page
 
-__all__ = ["markerless_figures", "markerless_blocks", "write_markerless_report"]
+__all__ = ["markerless_figures", "markerless_blocks", "write_markerless_report", "format_markerless_summary"]
 
 _VARS = ("com_x", "com_y", "com_z", "com_vx", "com_vy", "com_vz")
 
@@ -128,3 +129,32 @@ def write_markerless_report(out_dir, summary, results, measured, inputs) -> list
     """Write the figures (``fig_*.png``) and ``report.html`` into ``out_dir``; returns the paths."""
     return write_page(out_dir, f"skatesim report — {summary['trial']} ({summary['model']})",
                       markerless_blocks(summary), markerless_figures(summary, results, measured, inputs))
+
+
+def format_markerless_summary(summary: dict) -> str:
+    """Plain-text summary for the terminal."""
+    lines = [f"skatesim {summary.get('skatesim_version', '')}: model {summary['model']} on trial "
+             f"{summary['trial']!r} ({summary['samples']} samples, {summary['duration']:.2f} s, "
+             f"input: {summary['input']})", "parameters:"]
+    for name, p in summary["parameters"].items():
+        lines.append(f"  {name:6s} = {p['value']:<10.6g} {p['unit']:10s} [{p['source']}]")
+    lines.append(f"air drag: {summary['drag_law']}")
+    lines.append(f"strokes: {len(summary['strokes'])}")
+    for s in summary["strokes"]:
+        cut = " (cut by the trial's start or end; curve over the median duration)" if s["truncated"] else ""
+        lines.append(f"  {s['stroke']}: {s['side']} on {s['t_on']:.3f} s, off {s['t_off']:.3f} s{cut}")
+    for name, a in summary["approaches"].items():
+        lines.append(f"{name}: J = {a['J']:.4g} % (eq. 20); R com x/y/z = "
+                     + "/".join(f"{a['R'][f'com_{c}']:.3g}" for c in "xyz") + " m")
+        fe = a.get("force_error_vs_measured")
+        if fe:
+            lines.append("  force error vs the trial's forces (RMS, % body weight): "
+                         + ", ".join(f"{c.replace('skate_', '')} {fe[c]['rmse_pct_bw']:.1f}" for c in FORCE_COLUMNS))
+    if "error_reduction_percent" in summary:
+        g = summary["genetic_algorithm"]
+        lines.append(f"error reduction (J_UO - J_O) / J_UO = {summary['error_reduction_percent']:.1f} %; "
+                     f"GA: {g['generations']} generations, {g['evaluations']} evaluations, {g['time_s']:.1f} s "
+                     f"({g['stopped']})")
+    for w in summary.get("warnings", []):
+        lines.append(f"warning: {w}")
+    return "\n".join(lines)

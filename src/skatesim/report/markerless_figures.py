@@ -1,4 +1,4 @@
-"""Figures of the markerless kinematics of seed 002 (Figs. 2-4), headless.
+"""Figures of the markerless kinematics and forces of Zhu et al. (Figs. 2-7), headless.
 
 Like :mod:`skatesim.report.figures`, every function is pure: it takes arrays
 (SI units: s, m, rad) and returns a new :class:`matplotlib.figure.Figure`
@@ -48,7 +48,7 @@ from skatesim.report.figures import (
 __all__ = ["fig_com_raw_filtered", "fig_pose_angles", "fig_stroke_detection", "fig_skate_forces",
            "fig_com_approaches"]
 
-# seed 002 draws the left skate solid and the right one dashed/dotted
+# Zhu et al. draw the left skate solid and the right one dashed/dotted
 SIDE_STYLE = {"l": "-", "r": "--"}
 DS_LABEL = "double stance"
 
@@ -80,7 +80,7 @@ def _shade_double_stance(ax, events: StrokeEvents | None, *, label: bool = True)
 
 def fig_com_raw_filtered(time: ArrayLike, com_raw: ArrayLike,
                          com_filtered: ArrayLike | None = None) -> Figure:
-    """Body COM, raw vs filtered, in three panels (seed 002, Fig. 2).
+    """Body COM, raw vs filtered, in three panels (Zhu et al., Fig. 2).
 
     Parameters
     ----------
@@ -118,7 +118,7 @@ def fig_com_raw_filtered(time: ArrayLike, com_raw: ArrayLike,
 
 def fig_pose_angles(time: ArrayLike, angles: Mapping[str, ArrayLike],
                     events: StrokeEvents | None = None, convention: str = "project") -> Figure:
-    """Steer and lean of both skates (seed 002, Fig. 3).
+    """Steer and lean of both skates (Zhu et al., Fig. 3).
 
     Parameters
     ----------
@@ -198,7 +198,7 @@ def _events(ax, events: StrokeEvents, *, labels: bool) -> None:
 
 def fig_stroke_detection(time: ArrayLike, knee_l: ArrayLike, knee_r: ArrayLike,
                          front_dist: ArrayLike, events: StrokeEvents) -> Figure:
-    """Inputs and result of the stroke detection (seed 002, Fig. 4).
+    """Inputs and result of the stroke detection (Zhu et al., Fig. 4).
 
     Parameters
     ----------
@@ -254,7 +254,7 @@ def fig_stroke_detection(time: ArrayLike, knee_l: ArrayLike, knee_r: ArrayLike,
 def fig_skate_forces(time: ArrayLike, forces: ArrayLike, weight: float, *, title: str,
                      reference: ArrayLike | None = None, reference_label: str = "measured",
                      events: StrokeEvents | None = None) -> Figure:
-    """Normal and lateral force of both skates, % body weight (seed 002, Figs. 5 and 7).
+    """Normal and lateral force of both skates, % body weight (Zhu et al., Figs. 5 and 7).
 
     Parameters
     ----------
@@ -301,7 +301,7 @@ def fig_skate_forces(time: ArrayLike, forces: ArrayLike, weight: float, *, title
 
 def fig_com_approaches(time: ArrayLike, com: ArrayLike, vel: ArrayLike,
                        approaches: Mapping[str, tuple]) -> Figure:
-    """COM position and velocity of the approaches against the measurement (seed 002, Fig. 6).
+    """COM position and velocity of the approaches against the measurement (Zhu et al., Fig. 6).
 
     Parameters
     ----------

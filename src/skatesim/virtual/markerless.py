@@ -1305,6 +1305,7 @@ def make_markerless_trial(mass: float = 80.0, height: float = 1.80, pattern: Mar
     }
     metadata = {
         "discipline": "long-track speed skating (straight)",
+        "model": "point-mass-grf",
         "mass": float(mass),
         "height": float(height),
         "sample_rate": float(rate),
