@@ -501,7 +501,7 @@ def _cmd_study(args) -> int:
     mod = get_model(args.model)
     params, info = mod.resolve_params(_parse_set(args.set_), trial.metadata)
     if args.fit is None:
-        args.fit = ["eta", "k1"] if hasattr(params, "eta") else ["alpha", "k1"]
+        args.fit = [params.mass_coefficient_name, "k1"]
     inputs = mod.inputs_from(trial)
     fit = fit_parameters(mod, inputs, params, args.fit)
     print(f"fitted {', '.join(f'{k} = {v:.4g}' for k, v in fit.fitted.items())} (J_min {fit.objective:.4g}, "

@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from ..parameters import parameter_info
 from ..progress import progress
 from .fit import Objective, fit_parameters
 
@@ -51,7 +52,7 @@ def sensitivity(model, inputs, params, names=("alpha", "k1", "mass"), *, span: f
     objectives = {n: Objective(model, inputs, params, [n]) for n in names}
     for n, k in progress(jobs, label="sensitivity", enabled=show_progress):
         nominal = float(getattr(params, n))
-        lo, hi = model.PARAMETER_INFO[n]["range"]
+        lo, hi = parameter_info(type(params))[n]["range"]
         rel = np.linspace(1 - span, 1 + span, points)[k]
         value = float(np.clip(nominal * rel, lo, hi))
         rows.append({"parameter": n, "value": value, "relative": value / nominal,
