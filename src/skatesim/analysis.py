@@ -175,45 +175,8 @@ def _output_hook(summary: dict, kind: str):
 
 
 def format_summary(summary: dict) -> str:
-    """Plain-text summary for the terminal."""
-    own = _output_hook(summary, "summary")
-    if own is not None:
-        return own(summary)
-    lines = [f"skatesim {summary.get('skatesim_version', '')}: model {summary['model']} on trial "
-             f"{summary['trial']!r} ({summary['samples']} samples, {summary['duration']:.2f} s)"]
-    lines.append("parameters:")
-    for name, p in summary["parameters"].items():
-        lines.append(f"  {name:6s} = {p['value']:<10.6g} {p['unit']:10s} [{p['source']}]")
-    fit = summary.get("fit")
-    if fit:
-        lines.append(f"fit: J_min {fit['objective_J_min']:.4g} after {fit['n_simulations_total']} simulations "
-                     f"({fit['wall_time_s']:.1f} s for the fit itself, {len(fit['starts'])} starts); {fit['message']}")
-    sw = summary["switching"]
-    lines.append(f"skate switches: {len(sw['times'])} by {sw['method']}")
-    lines.append(f"mean speed: {summary['mean_speed']:.3f} m/s ({summary['mean_speed_kmh']:.1f} km/h) simulated, "
-                 f"{summary['mean_speed_measured']:.3f} m/s measured")
-    m = summary["metrics"]
-    j = m.get("J_min")
-    lines.append(f"J_min (eq. 24) = {j:.3g} over {', '.join(m['J_min_variables'])}" if j is not None
-                 else "J_min: not available")
-    lines.append(f"  {'variable':10s} {'E_j':>11s} {'R_j':>10s} {'RMSE':>10s}  unit")
-    for name, row in m["variables"].items():
-        e = row.get("E")
-        lines.append(f"  {name:10s} {(f'{e:.4g}' if e is not None else '-'):>11s} {row['R']:>10.4g} "
-                     f"{row['RMSE']:>10.4g}  {row['unit']}")
-    e = summary["energy"]
-    lines.append(f"energy (J): legs {e['work_legs']:.1f}, air {e['work_air']:.1f}, ice {e['work_ice']:.1f}, "
-                 f"switches {e['switch_loss'] + e['input_jump']:.1f}, change of kinetic {e['delta_kinetic']:.1f}, "
-                 f"balance residual {e['residual']:.2g}")
-    complete = [st for st in summary.get("strokes", []) if st.get("complete")]
-    if complete:
-        avg = [st["power_avg"] for st in complete]
-        peak = [st["power_peak"] for st in complete]
-        lines.append(f"leg power per complete stroke: average {min(avg):.0f}-{max(avg):.0f} W (eq. 28), "
-                     f"peak {min(peak):.0f}-{max(peak):.0f} W")
-    for w in summary.get("warnings", []):
-        lines.append(f"warning: {w}")
-    return "\n".join(lines)
+    """Plain-text summary for the terminal, by the model's report kind (:data:`skatesim.report.REPORTS`)."""
+    return _output_hook(summary, "summary")(summary)
 
 
 def rider_table(analyses) -> pd.DataFrame:
@@ -314,40 +277,6 @@ def comparison_table(analyses) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def fig_comparison(analyses):
-    """Measured body motion and skate forces with every model's simulation overlaid."""
-    from matplotlib.figure import Figure
-
-    first = analyses[0]
-    t = first.measured["time"].to_numpy()
-    meas = first.measured
-    vbar = float((meas["body_x"].iloc[-1] - meas["body_x"].iloc[0]) / (t[-1] - t[0]))
-    panels = [("body_x", "x − v̄t [m]"), ("body_y", "y [m]"), ("body_vx", "ẋ [m/s]"), ("body_vy", "ẏ [m/s]")]
-    fig = Figure(figsize=(11, 9), layout="constrained")
-    axes = fig.subplots(3, 2, sharex=True).ravel()
-    colors = ["tab:blue", "tab:red", "tab:green", "tab:purple"]
-    for ax, (name, label) in zip(axes, panels):
-        y = meas[name].to_numpy() - (vbar * t if name == "body_x" else 0)
-        ax.plot(t, y, color="0.6", lw=2, label="measured")
-        for a, c in zip(analyses, colors):
-            ys = a.results[name].to_numpy() - (vbar * t if name == "body_x" else 0)
-            ax.plot(t, ys, color=c, lw=1, label=a.summary["model"])
-        ax.set_ylabel(label)
-        ax.grid(alpha=0.3)
-    for ax, side in zip(axes[4:], "lr"):
-        col = f"skate_{side}_normal"
-        if col in meas:
-            ax.plot(t, meas[col], color="0.6", lw=2, label="measured")
-        for a, c in zip(analyses, colors):
-            ax.plot(t, a.results[col], color=c, lw=1, label=a.summary["model"])
-        ax.set_ylabel(f"normal force {side} [N]")
-        ax.set_xlabel("time [s]")
-        ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=8)
-    fig.suptitle(f"Models compared on trial {first.summary['trial']!r} (x with the mean-speed trend removed)")
-    return fig
-
-
 def write_comparison(analyses, out_dir, *, report: bool = True) -> list[Path]:
     """Several models on one trial: a folder per model, ``comparison.csv`` and an overview page."""
     out_dir = Path(out_dir)
@@ -356,6 +285,7 @@ def write_comparison(analyses, out_dir, *, report: bool = True) -> list[Path]:
         _write_each(stage, analyses, "model", report)
         table.to_csv(stage / "comparison.csv", index=False, float_format="%.6g")
         if report:
+            from .report.comparison import fig_comparison
             from .report.html import figure_png, render_page, table_html
             png = figure_png(fig_comparison(analyses))
             (stage / "fig_comparison.png").write_bytes(png)

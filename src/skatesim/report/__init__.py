@@ -17,9 +17,9 @@ from .figures import (
 from .html import build_figures, render_report, write_report
 
 #: Report kinds (a model's ``report`` attribute) -> (summary formatter, report writer), as
-#: "module:function" imported on use; a formatter of None means the speed-skating text.
+#: "module:function" imported on use.
 REPORTS = {
-    "speed-skating": (None, "skatesim.report.html:write_report"),
+    "speed-skating": ("skatesim.report.text:format_speed_skating_summary", "skatesim.report.html:write_report"),
     "markerless": ("skatesim.report.markerless:format_markerless_summary",
                    "skatesim.report.markerless:write_markerless_report"),
     "ski": ("skatesim.report.ski:format_ski_summary", "skatesim.report.ski:write_ski_report"),
