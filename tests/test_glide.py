@@ -1,4 +1,5 @@
-"""Glide test (seed 000 appendix 8.5): closed form, virtual glide, both estimators, output.
+"""Glide test (Schwab, Fintelman & den Braver, appendix 8.5): closed form, virtual glide, both
+estimators, output.
 
 Physics checks: the closed form satisfies ``m v' = -(k1 v^2 + mu m g)`` and
 ``x' = v`` (finite differences) and agrees with a numerical integration; the
@@ -22,7 +23,6 @@ from skatesim.identify.glide import (
     estimate_ode,
     estimate_paper,
     fit_glide_speed,
-    format_glide,
     glide_model_position,
     glide_model_speed,
     glide_speed,
@@ -30,6 +30,8 @@ from skatesim.identify.glide import (
     write_glide,
 )
 from skatesim.io.native import read_trial, write_trial
+from skatesim.models.base import ModelResult
+from skatesim.report.glide import format_glide
 from skatesim.trial import Trial
 from skatesim.virtual.glide import make_glide_trial, true_beta
 
@@ -318,15 +320,73 @@ def test_write_glide(tmp_path, noisy):
 
 
 def test_write_glide_failure_leaves_nothing(tmp_path, noisy, monkeypatch):
+    """A failure after glide.csv and summary.json are staged (writing the PNG) leaves no folder
+    and no staging folder behind."""
     _, _, res = noisy
+    from pathlib import Path
 
     def boom(*a, **k):
-        raise RuntimeError("disk full")
+        raise OSError("disk full")
 
-    monkeypatch.setattr(G, "render_glide_report", boom)
-    with pytest.raises(RuntimeError):
+    monkeypatch.setattr(Path, "write_bytes", boom)
+    with pytest.raises(OSError, match="disk full"):
         write_glide(res, tmp_path / "never")
-    assert not (tmp_path / "never").exists()
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_write_glide_failure_keeps_an_existing_folder_unchanged(tmp_path, noisy, monkeypatch):
+    _, _, res = noisy
+    out = tmp_path / "out"
+    write_glide(res, out)
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    from skatesim.report import glide as RG
+
+    def boom(*a, **k):
+        raise RuntimeError("no page")
+
+    monkeypatch.setattr(RG, "render_glide_report", boom)
+    with pytest.raises(RuntimeError):
+        write_glide(res, out)
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
+
+
+def test_glide_result_is_a_model_result_with_units(noisy):
+    _, _, res = noisy
+    assert isinstance(res, ModelResult)
+    assert res.success and res.message == res.ode.message
+    np.testing.assert_array_equal(res.t, res.speed.t)
+    df = res.table
+    assert list(df.columns) == ["time", "speed_measured", "speed_paper", "speed_ode"]
+    assert set(df.attrs["units"]) == set(df.columns)
+    assert df.attrs["units"] == {"time": "s", "speed_measured": "m/s", "speed_paper": "m/s", "speed_ode": "m/s"}
+    np.testing.assert_allclose(df["speed_ode"], res.ode.speed(res.t), rtol=1e-12)
+    est = res.estimates
+    assert list(est.index) == ["paper", "ode"]
+    assert set(est.attrs["units"]) == set(est.columns)
+    assert est.loc["ode", "k1"] == res.ode.k1 and est.loc["paper", "mu"] == res.paper.mu
+    assert est.loc["paper", "beta"] == 0.8 and est.loc["ode", "beta"] == res.ode.beta_implied
+    assert res.diagnostics["ode"]["nfev"] == res.ode.nfev
+    assert res.summary == res.to_dict()
+    assert "GlideResult" in repr(res) and f"{res.ode.k1:.4g}" in repr(res)
+
+
+def test_glide_computation_imports_no_presentation():
+    """identify/glide.py imports skatesim.report only inside functions, and neither
+    skatesim.analysis nor skatesim.cli; analyze_glide writes nothing (no out_dir)."""
+    import ast
+    import inspect
+
+    tree = ast.parse(inspect.getsource(G))
+    top = [n for n in tree.body if isinstance(n, (ast.Import, ast.ImportFrom))]
+    names = [a.name for n in top if isinstance(n, ast.Import) for a in n.names]
+    names += [("." * n.level) + (n.module or "") for n in top if isinstance(n, ast.ImportFrom)]
+    assert not [n for n in names if "report" in n], names
+    every = [n for n in ast.walk(tree) if isinstance(n, (ast.Import, ast.ImportFrom))]
+    mods = [("." * n.level) + (n.module or "") if isinstance(n, ast.ImportFrom) else a.name
+            for n in every for a in (n.names if isinstance(n, ast.Import) else [None])]
+    assert not [m for m in mods if m.split(".")[-1] in ("analysis", "cli")], mods
+    assert "out_dir" not in inspect.signature(analyze_glide).parameters
 
 
 def test_native_round_trip_and_format(tmp_path, noisy):

@@ -6,10 +6,12 @@ import math
 import pytest
 
 from skatesim.errors import ParameterError, SkatesimError
+from skatesim.models.base import ModelResult
 from skatesim.models.three_mass_2d import ThreeMassParams
-from skatesim.optimal import OptimalSettings, run_optimize
-from skatesim.optimal.reverse import format_min_power, min_power, run_min_power
+from skatesim.optimal import OptimalResult, OptimalSettings, run_optimize
+from skatesim.optimal.reverse import min_power, run_min_power, write_min_power
 from skatesim.optimal.transcription import layout_for
+from skatesim.report.optimal import format_min_power
 
 P = ThreeMassParams(mass=66.0)
 COARSE = OptimalSettings(n_harmonics=3, n_steps=20, n_check=120, resim_pairs=2, near_optimal=0.0)
@@ -21,16 +23,17 @@ def rt(tmp_path_factory):
     """The 300 W speed optimum and the least power for three targets near its speed (one build)."""
     pytest.importorskip("casadi")
     fwd = run_optimize(P, power_avg=300.0, settings=COARSE)
-    v = fwd["summary"]["speed_optimal"]
+    v = fwd.summary["speed_optimal"]
     out_dir = tmp_path_factory.mktemp("reverse") / "out"
-    rev = {f: run_min_power(P, target_speed=f * v, settings=COARSE, out_dir=out_dir if f == 1.0 else None)
-           for f in FRACTIONS}
-    return {"v": v, "fwd": fwd, "rev": rev, "out_dir": out_dir}
+    rev = {f: run_min_power(P, target_speed=f * v, settings=COARSE) for f in FRACTIONS}
+    written = write_min_power(rev[1.0], out_dir)
+    return {"v": v, "fwd": fwd, "rev": rev, "out_dir": out_dir, "written": written}
 
 
+@pytest.mark.slow
 def test_round_trip_with_the_speed_optimum(rt):
-    assert rt["fwd"]["summary"]["solver"]["success"]
-    s99, s100 = rt["rev"][0.99]["summary"], rt["rev"][1.0]["summary"]
+    assert rt["fwd"].summary["solver"]["success"]
+    s99, s100 = rt["rev"][0.99].summary, rt["rev"][1.0].summary
     # Measured: v* = 11.699 m/s at 300 W; 0.99 v* needs 291.3 W (drag limit 286.1 W), v* itself 299.4 W:
     # the reverse solve from the cold start finds a technique 0.2 % cheaper than the forward optimum.
     assert s99["power_drag_limit"] < s99["power_min"] < 300.0
@@ -39,10 +42,11 @@ def test_round_trip_with_the_speed_optimum(rt):
         assert s["solver"]["status"] == "Solve_Succeeded"
 
 
+@pytest.mark.slow
 def test_warm_start_from_the_speed_optimum_never_needs_more_power(rt):
     """The 300 W optimum is feasible for the reverse problem at v*, so IPOPT can only improve on it."""
-    sol = rt["fwd"]["solution"]
-    prob = rt["rev"][1.0]["solution"]["problem"]
+    sol = rt["fwd"].solution
+    prob = rt["rev"][1.0].solution["problem"]
     r = min_power(prob, layout_for(prob), sol.z, rt["v"])
     # Measured 300.0002 W in 20 iterations: the forward optimum is already a local minimum of the
     # power; the regulariser (traded against speed there, against P / 100 W here) moves it by 2e-4 W.
@@ -50,9 +54,10 @@ def test_warm_start_from_the_speed_optimum_never_needs_more_power(rt):
     assert r["speed"] >= rt["v"] - 1e-6
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("fraction", FRACTIONS)
 def test_power_respects_energy_balance_and_resimulates(rt, fraction):
-    s = rt["rev"][fraction]["summary"]
+    s = rt["rev"][fraction].summary
     assert s["solver"]["success"], s["solver"]["status"]
     # Drag and ice friction alone take k1 v^3 + mu m g v; speed fluctuations only add to it.
     assert s["power_min"] >= s["power_drag_limit"]
@@ -74,20 +79,52 @@ def test_power_respects_energy_balance_and_resimulates(rt, fraction):
     assert g["power_avg_W"] < 1e-3 * s["power_min"]   # 0.17 W measured at 0.97 v*
 
 
+@pytest.mark.slow
 def test_a_lower_target_never_needs_more_power(rt):
-    powers = [rt["rev"][f]["summary"]["power_min"] for f in FRACTIONS]
+    powers = [rt["rev"][f].summary["power_min"] for f in FRACTIONS]
     # Measured 277.0, 291.3 and 299.4 W.
     assert powers == sorted(powers), powers
 
 
+@pytest.mark.slow
 def test_summary_files_and_text(rt):
     d = rt["out_dir"]
+    assert rt["written"] == [d / "results.csv", d / "summary.json"]
+    assert sorted(p.name for p in d.iterdir()) == ["results.csv", "summary.json"]
     s = json.loads((d / "summary.json").read_text())
-    assert s["power_min"] == pytest.approx(rt["rev"][1.0]["summary"]["power_min"], rel=1e-12)
+    assert s["power_min"] == pytest.approx(rt["rev"][1.0].summary["power_min"], rel=1e-12)
     assert s["target_speed"] == pytest.approx(rt["v"], rel=1e-12)
     assert (d / "results.csv").stat().st_size > 0
-    text = format_min_power(rt["rev"][1.0]["summary"])
+    text = format_min_power(rt["rev"][1.0])
+    assert text == format_min_power(rt["rev"][1.0].summary)
     assert "W" in text and "m/s" in text and "IPOPT" in text
+
+
+@pytest.mark.slow
+def test_min_power_result_is_a_model_result_with_units(rt):
+    r = rt["rev"][1.0]
+    assert isinstance(r, OptimalResult) and isinstance(r, ModelResult)
+    assert r.kind == "min_power" and r.success and r.message == r.summary["solver"]["status"]
+    df = r.table
+    assert set(df.attrs["units"]) == set(df.columns) and df.attrs["units"]["body_vx"] == "m/s"
+    assert len(df) == len(r.t) and r.initial is None and r.sweep.empty
+    assert r.power == r.summary["power_min"] and r.speed == r.summary["speed_optimal"]
+    assert r.diagnostics["status"] == r.summary["solver"]["status"] and "violations" in r.diagnostics
+    assert "least power" in repr(r)
+
+
+@pytest.mark.slow
+def test_write_min_power_failure_leaves_nothing(rt, tmp_path, monkeypatch):
+    """A failure after results.csv is staged (writing summary.json) leaves no folder behind."""
+    from pathlib import Path
+
+    def boom(*a, **k):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(Path, "write_text", boom)
+    with pytest.raises(OSError, match="disk full"):
+        write_min_power(rt["rev"][1.0], tmp_path / "never")
+    assert list(tmp_path.iterdir()) == []
 
 
 @pytest.mark.parametrize("target", [-1.0, 0.0, math.nan, math.inf, "fast", None])
@@ -101,6 +138,7 @@ def test_power_avg_cannot_be_given_as_a_limit():
         run_min_power(P, target_speed=10.0, settings=COARSE, limits={"power_avg": 300.0})
 
 
+@pytest.mark.slow
 def test_unreachable_target_raises(rt):
     # The reach, force-velocity and balance limits cap the speed at any power (measured: IPOPT
     # Infeasible_Problem_Detected after about 5 s, its last point at 24.8 m/s).

@@ -1,9 +1,9 @@
 """The ``skatesim`` command.
 
 ``skatesim analyze [TRIAL ...]``   analyse trials (default: the bundled example), optionally --fit
-``skatesim glide [TRIAL]``         k1 and mu from a glide (seed 000 appendix 8.5)
+``skatesim glide [TRIAL]``         k1 and mu from a glide (Schwab et al. appendix 8.5)
 ``skatesim study KIND [TRIAL]``    sensitivity (Fig. 8) or false-data (Fig. 9) study
-``skatesim strokes TRIAL``         foot-on / foot-off events of a keypoint trial (seed 002, Fig. 14)
+``skatesim strokes TRIAL``         foot-on / foot-off events of a keypoint trial (Zhu et al., Fig. 14)
 ``skatesim info FILE``             summary of a C3D, TRC, OpenSim .mot or native trial file
 ``skatesim optimize [TRIAL]``      the technique of maximal steady speed (three-mass-2d, CasADi/IPOPT)
 ``skatesim convert FILE --out X``  a C3D or TRC file in the native trial format
@@ -111,7 +111,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     k = sub.add_parser("strokes", help="detect strokes (foot-on, foot-off) in a keypoint trial",
                        description="Detect foot-on and foot-off of both skates from the knee angles and the "
-                                   "blade-front heights (seed 002, Fig. 14); print them and write "
+                                   "blade-front heights (Zhu et al., Fig. 14); print them and write "
                                    "strokes.json and fig_strokes.png into --out.")
     k.add_argument("trial", nargs="?", type=Path, help="keypoint trial (native CSV or TRC)")
     k.add_argument("--example", help="a bundled example by name")
@@ -132,7 +132,7 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--out", type=Path, required=True, help="NAME.csv")
     c.add_argument("--mapping", type=Path, help="marker-to-landmark mapping file (.json or two-column .csv)")
     c.add_argument("--frame", help="axes of the file to convert to the project frame: file (default for C3D, "
-                                   "no rotation), project, opensim (y up), paper (seed 002), or e.g. 'x=+y,y=-x,z=+z'")
+                                   "no rotation), project, opensim (y up), paper (Zhu et al.), or e.g. 'x=+y,y=-x,z=+z'")
     c.add_argument("--fill-gaps", type=float, metavar="SECONDS", help="fill point gaps up to this long")
 
     o = sub.add_parser("optimize", help="the periodic technique of maximal steady-state speed (three-mass-2d, "
@@ -147,7 +147,7 @@ def build_parser() -> argparse.ArgumentParser:
                                                        "(default: the bundled example)")
     o.add_argument("--example", help="a bundled example by name")
     o.add_argument("--model", default="three-mass-2d", choices=("three-mass-2d", "two-mass-3d"),
-                   help="three-mass-2d (seed 000, default) or two-mass-3d (seed 001: adds the body height, its "
+                   help="three-mass-2d (Schwab et al., default) or two-mass-3d (van der Kruk et al.: adds the body height, its "
                         "vertical work, the 3D leg length and the lean with the real height; default trial "
                         "speed-skating-3d)")
     o.add_argument("--set", action="append", metavar="NAME=VALUE", dest="set_",
@@ -170,18 +170,18 @@ def build_parser() -> argparse.ArgumentParser:
     o.add_argument("--out", type=Path, default=Path("out-optimize"), help="output folder (default ./out-optimize)")
     o.add_argument("--fill-gaps", type=float, metavar="SECONDS", help=argparse.SUPPRESS)
 
-    g = sub.add_parser("glide", help="air drag k1 and ice friction mu from a glide trial (seed 000 appendix 8.5)",
+    g = sub.add_parser("glide", help="air drag k1 and ice friction mu from a glide trial (Schwab et al. appendix 8.5)",
                        description="Estimate k1 and mu from a trial in which the skater glides without pushing: "
                                    "the paper's linear fit with the split beta (eqs. 25-27) and a direct fit of "
                                    "m v' = -(k1 v^2 + mu m g).")
     g.add_argument("trial", nargs="?", type=Path, help="glide trial CSV (default: the bundled example 'glide')")
     g.add_argument("--example", help="a bundled example by name")
     g.add_argument("--beta", type=float, default=0.8, help="air share of the resistance for the paper's method "
-                                                           "(default 0.8, seed 000 eq. 26)")
+                                                           "(default 0.8, Schwab et al. eq. 26)")
     g.add_argument("--set", action="append", metavar="NAME=VALUE", dest="set_", help="mass=KG, g=M/S2")
     g.add_argument("--out", type=Path, default=Path("out-glide"), help="output folder (default ./out-glide)")
 
-    st = sub.add_parser("study", help="verification studies of seed 000 section 6")
+    st = sub.add_parser("study", help="verification studies of Schwab et al. section 6")
     st.add_argument("kind", choices=["sensitivity", "false-data"],
                     help="sensitivity: J_min against alpha, k1, m (Fig. 8); false-data: J_min after refitting "
                          "against the amplitude of a sine added to the measured velocity (Fig. 9)")
@@ -217,7 +217,7 @@ def _add_grf_options(group, defaults: bool = True) -> None:
 
 
 def _read_any(path, args, overrides=None):
-    """Native trial, or a TRC keypoint file (seed 002 axes) with the mass from --set."""
+    """Native trial, or a TRC keypoint file (Zhu et al. axes) with the mass from --set."""
     from .io.native import read_trial
     if Path(path).suffix.lower() == ".trc":
         from .io.trc import read_trc
@@ -245,7 +245,7 @@ def _range(value: str):
 
 
 def _add_limits(parser) -> None:
-    grp = parser.add_argument_group("physiology checks (seed 000 appendix 8.6; nothing is checked unless given)")
+    grp = parser.add_argument_group("physiology checks (Schwab et al. appendix 8.6; nothing is checked unless given)")
     grp.add_argument("--leg-length", type=float, metavar="M", help="maximal leg extension, m")
     grp.add_argument("--power-avg", type=float, metavar="W", help="aerobic power available per stroke, W")
     grp.add_argument("--f0", type=float, metavar="N", help="force-velocity relation: isometric leg force, N")
@@ -408,7 +408,7 @@ def _cmd_strokes(args) -> int:
                             ds_max=args.ds_max)
     if inputs.source != "keypoints":
         raise SkatesimError(f"trial {trial.name!r} has no keypoints: strokes are detected from the knee angles "
-                            "and blade fronts of the 33 keypoints (seed 002 Table 1)")
+                            "and blade fronts of the 33 keypoints (Zhu et al. Table 1)")
     ev = inputs.events
     print(f"strokes of {trial.name!r} ({trial.n_samples} samples, {trial.time[-1] - trial.time[0]:.2f} s):")
     for i, st in enumerate(ev.strokes, 1):
@@ -443,7 +443,8 @@ def _cmd_convert(args) -> int:
 
 def _cmd_optimize(args) -> int:
     from .io.native import read_trial
-    from .optimal import OptimalSettings, format_min_power, format_optimize, run_min_power, run_optimize
+    from .optimal import OptimalSettings, run_min_power, run_optimize, write_min_power, write_optimize
+    from .report.optimal import format_min_power, format_optimize
 
     if (args.power_avg is None) == (args.target_speed is None):
         raise ParameterError("give either --power-avg W (fastest technique at that power) or --target-speed M/S "
@@ -459,21 +460,24 @@ def _cmd_optimize(args) -> int:
     trial = read_trial(path, fill_gaps=args.fill_gaps)
     settings = OptimalSettings(near_optimal=args.near_optimal)
     if args.target_speed is not None:
-        out = run_min_power(trial, target_speed=args.target_speed, model=args.model, settings=settings,
-                            overrides=_parse_set(args.set_), height=args.height, limits=limits, out_dir=args.out)
-        print(format_min_power(out["summary"]))
-        print(f"wrote {args.out}/results.csv and summary.json")
+        result = run_min_power(trial, target_speed=args.target_speed, model=args.model, settings=settings,
+                               overrides=_parse_set(args.set_), height=args.height, limits=limits)
+        written = write_min_power(result, args.out)
+        print(format_min_power(result))
+        print(f"wrote {', '.join(p.name for p in written)} to {args.out}/")
         return 0
-    out = run_optimize(trial, model=args.model, power_avg=args.power_avg, sweep=args.sweep, out_dir=args.out,
-                       overrides=_parse_set(args.set_), height=args.height, limits=limits, settings=settings,
-                       show_progress=True)
-    print(format_optimize(out["summary"], trial.name))
-    print(f"wrote {args.out}/results.csv, summary.json and report.html")
+    result = run_optimize(trial, model=args.model, power_avg=args.power_avg, sweep=args.sweep,
+                          overrides=_parse_set(args.set_), height=args.height, limits=limits, settings=settings,
+                          show_progress=True)
+    written = write_optimize(result, args.out)
+    print(format_optimize(result))
+    print(f"wrote {len(written)} files to {args.out}/: results.csv, summary.json, figures and report.html")
     return 0
 
 
 def _cmd_glide(args) -> int:
-    from .identify.glide import analyze_glide, format_glide, write_glide
+    from .identify.glide import analyze_glide, write_glide
+    from .report.glide import format_glide
     from .io.native import read_trial
 
     paths = _trial_paths(args, default="glide")

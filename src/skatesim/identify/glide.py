@@ -1,7 +1,9 @@
-"""Glide test: air drag ``k1`` and ice friction ``mu`` from a recorded glide (seed 000, app. 8.5).
+"""Glide test: air drag ``k1`` and ice friction ``mu`` from a recorded glide (Schwab, Fintelman & den
+Braver, appendix 8.5).
 
 The skater stops pushing and glides straight along the lane in skating
-posture. With the resistive force of seed 000 section 3.5 (eqs. 9–10),
+posture. With the resistive force of Schwab, Fintelman & den Braver section 3.5
+(eqs. 9–10),
 
 .. math::
 
@@ -39,25 +41,35 @@ Notation (symbol -> code name): ``m -> mass`` [kg], ``g -> g`` [m/s^2],
 ``k_1 -> k1`` [N s^2/m^2 = kg/m], ``mu -> mu`` [-], ``beta -> beta`` [-],
 ``a -> a`` [m/s^2], ``b -> b`` [m/s], ``v_0 -> v0`` [m/s], ``vbar -> v_mean``.
 See ``docs/glide.md``.
+
+:func:`analyze_glide` computes and returns a :class:`GlideResult` (a
+:class:`~skatesim.models.base.ModelResult`: ``.t``, ``.table`` with units,
+``.diagnostics``, ``.success``, ``.message``, plus ``.estimates``);
+:func:`write_glide` writes it. The text summary, the figure and the HTML page
+are in :mod:`skatesim.report.glide` (imported only when writing; the names
+``format_glide``, ``fig_glide`` and ``render_glide_report`` here forward to it).
 """
 
 from __future__ import annotations
 
-import html as _html
 import io
 import math
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import ClassVar
 
 import numpy as np
+import pandas as pd
 from numpy.polynomial import legendre as _leg
 from scipy.optimize import least_squares
 
+from skatesim.columns import with_units
 from skatesim.errors import ParameterError, SkatesimError
 from skatesim.io.atomic import atomic_output_dir
 from skatesim.io.jsonsafe import dumps
+from skatesim.models.base import ModelResult
 from skatesim.trial import Trial
 
 __all__ = [
@@ -73,10 +85,8 @@ __all__ = [
     "estimate_paper",
     "estimate_ode",
     "analyze_glide",
-    "fig_glide",
-    "format_glide",
-    "render_glide_report",
     "write_glide",
+    "GLIDE_FILES",
     "MIN_DURATION",
     "DEFAULT_BETA",
     "K1_BOUNDS",
@@ -85,7 +95,7 @@ __all__ = [
 
 #: Shortest glide analysed, s.
 MIN_DURATION = 2.0
-#: Friction split of seed 000 appendix 8.5 (80 % air, 20 % ice; section 3.5).
+#: Friction split of Schwab, Fintelman & den Braver appendix 8.5 (80 % air, 20 % ice; section 3.5).
 DEFAULT_BETA = 0.8
 #: Search bounds of the ODE fit (kg/m and dimensionless).
 K1_BOUNDS = (0.0, 2.0)
@@ -423,7 +433,7 @@ def _r2_rms(v: np.ndarray, fit: np.ndarray) -> tuple[float, float]:
 
 @dataclass(frozen=True)
 class PaperEstimate:
-    """Result of the paper's glide estimator (seed 000, appendix 8.5, eqs. 25–27).
+    """Result of the paper's glide estimator (Schwab, Fintelman & den Braver, appendix 8.5, eqs. 25–27).
 
     Attributes (SI): ``a`` deceleration (m/s^2, eq. 25 ``v = -a tau + b``),
     ``b`` speed at ``t0`` (m/s), ``a_se`` its standard error, ``t0`` window
@@ -464,7 +474,7 @@ class PaperEstimate:
 
 def estimate_paper(t, v, *, mass: float, beta: float = DEFAULT_BETA, g: float = 9.81,
                    v_cov_factor=None) -> PaperEstimate:
-    """Seed 000's glide estimator: line fit, assumed friction split (eqs. 25–27).
+    """The glide estimator of Schwab, Fintelman & den Braver: line fit, assumed friction split (eqs. 25–27).
 
     Parameters
     ----------
@@ -706,12 +716,25 @@ def estimate_ode(t, v, *, mass: float, g: float = 9.81, v_cov_factor=None) -> Od
 
 
 # ============================================================ analysis
-@dataclass(frozen=True, eq=False)
-class GlideResult:
-    """Everything the glide test found for one trial.
+@dataclass(frozen=True, kw_only=True, eq=False)
+class GlideResult(ModelResult):
+    """Everything the glide test found for one trial (a :class:`~skatesim.models.base.ModelResult`).
 
     Attributes
     ----------
+    t : ndarray, shape (N,)
+        Sample times of the analysed window, s.
+    table : pandas.DataFrame
+        ``time`` (s), ``speed_measured``, ``speed_paper``, ``speed_ode`` (m/s):
+        the speed from the position fit and both estimators' models at the
+        samples (``glide.csv``); ``attrs["units"]`` gives every unit.
+    estimates : pandas.DataFrame
+        ``k1`` and ``mu`` of both estimators with their standard errors (index
+        ``paper``, ``ode``; ``attrs["units"]``).
+    diagnostics : dict
+        The ODE fit's solver details and the speed fit's degrees and residuals.
+    success, message
+        The ODE fit's convergence and solver message.
     trial : str
         Trial name.
     source : str or None
@@ -749,14 +772,30 @@ class GlideResult:
     ode: OdeEstimate
     truth: dict | None = None
     warnings: tuple[str, ...] = field(default_factory=tuple)
+    #: The table's speed columns are named by what they are (not ``{point}_speed``).
+    unit_overrides: ClassVar[dict] = {"speed_measured": "m/s", "speed_paper": "m/s", "speed_ode": "m/s"}
 
-    def to_pandas(self):
-        """``glide.csv`` columns: ``time, speed_measured, speed_paper, speed_ode`` (s, m/s)."""
-        import pandas as pd
-
+    def _table(self) -> pd.DataFrame:
         t = self.speed.t
         return pd.DataFrame({"time": t, "speed_measured": self.speed.v,
                              "speed_paper": self.paper.speed(t), "speed_ode": self.ode.speed(t)})
+
+    @property
+    def estimates(self) -> pd.DataFrame:
+        """``k1`` (kg/m), ``mu`` (-) and their standard errors, the split ``beta`` (assumed by the
+        paper, implied by the ODE fit), ``r2`` and ``residual_rms`` (m/s), one row per estimator."""
+        p, o = self.paper, self.ode
+        df = pd.DataFrame(
+            {"k1": [p.k1, o.k1], "k1_se": [p.k1_se, o.k1_se], "mu": [p.mu, o.mu], "mu_se": [p.mu_se, o.mu_se],
+             "beta": [p.beta, o.beta_implied], "r2": [p.r2, o.r2], "residual_rms": [p.residual_rms, o.residual_rms]},
+            index=pd.Index(["paper", "ode"], name="estimator"))
+        return with_units(df, {"k1": "kg/m", "k1_se": "kg/m", "mu": "-", "mu_se": "-", "beta": "-", "r2": "-",
+                               "residual_rms": "m/s"})
+
+    @property
+    def summary(self) -> dict:
+        """The ``summary.json`` content (the same as :meth:`to_dict`)."""
+        return self.to_dict()
 
     def to_dict(self) -> dict:
         """The ``summary.json`` content (JSON-ready)."""
@@ -765,7 +804,7 @@ class GlideResult:
             "analysis": "glide",
             "trial": self.trial,
             "source": self.source,
-            "model": "m dv/dt = -(k1 v^2 + mu m g)  (seed 000 section 3.5, appendix 8.5)",
+            "model": "m dv/dt = -(k1 v^2 + mu m g)  (Schwab, Fintelman & den Braver, section 3.5, appendix 8.5)",
             "inputs": {"mass": self.mass, "mass_source": self.mass_source, "g": self.g,
                        "beta": self.beta, "window": list(self.window),
                        "n_samples": int(sp.t.size)},
@@ -780,6 +819,12 @@ class GlideResult:
                       "speed": "m/s", "force": "N", "time": "s"},
             "warnings": list(self.warnings),
         }
+
+    def __repr__(self) -> str:
+        state = "ok" if self.success else f"ODE fit failed: {self.message}"
+        return (f"<GlideResult {self.trial!r}: {self.t.size} samples, {self.window[0]:.3f}-{self.window[1]:.3f} s; "
+                f"ODE k1 = {self.ode.k1:.4g} kg/m, mu = {self.ode.mu:.4g}; paper (beta {self.paper.beta:g}) "
+                f"k1 = {self.paper.k1:.4g} kg/m, mu = {self.paper.mu:.4g}; {state}>")
 
 
 def _mass_from(trial: Trial, mass) -> tuple[float, str]:
@@ -848,131 +893,19 @@ def analyze_glide(trial: Trial, *, mass: float | None = None, beta: float = DEFA
                             "over a wider speed range separates k1 and mu better")
     truth = trial.metadata.get("truth")
     truth = dict(truth) if isinstance(truth, Mapping) else None
-    return GlideResult(trial=trial.name, source=trial.source, mass=m, mass_source=src, g=float(g),
+    diagnostics = {"ode": {"success": ode.success, "message": ode.message, "nfev": ode.nfev,
+                           "at_bound": list(ode.at_bound), "se_method": ode.se_method},
+                   "speed": {"method": sp.method, "degrees": dict(sp.degrees),
+                             "position_rms": dict(sp.position_rms)}}
+    return GlideResult(t=sp.t, diagnostics=diagnostics, success=bool(ode.success), message=str(ode.message),
+                       trial=trial.name, source=trial.source, mass=m, mass_source=src, g=float(g),
                        beta=paper.beta, window=(float(sp.t[0]), float(sp.t[-1])), speed=sp,
                        paper=paper, ode=ode, truth=truth, warnings=tuple(warnings))
 
 
 # ============================================================ output
-def fig_glide(result: GlideResult):
-    """Speed vs time with both fits (top) and their residuals (bottom); a new Figure."""
-    from matplotlib.figure import Figure
-
-    t, v = result.speed.t, result.speed.v
-    vp, vo = result.paper.speed(t), result.ode.speed(t)
-    fig = Figure(figsize=(8.0, 6.0), layout="constrained")
-    gs = fig.add_gridspec(2, 1, height_ratios=(3, 1.3))
-    ax = fig.add_subplot(gs[0])
-    ax_r = fig.add_subplot(gs[1], sharex=ax)
-    ax.plot(t, v, color="0.55", lw=3.0, label="measured (from position fit)")
-    ax.plot(t, vp, color="tab:orange", ls="--", lw=1.6,
-            label=f"paper, line fit (β = {result.paper.beta:g} assumed)")
-    ax.plot(t, vo, color="black", lw=1.2, label="ODE fit (k1 and μ identified)")
-    ax.set_ylabel("speed [m/s]")
-    ax.set_title(f"Glide test — {result.trial}: k1 = {result.ode.k1:.4g} kg/m, μ = {result.ode.mu:.4g} "
-                 f"(ODE fit)", fontsize=10)
-    ax.legend(loc="upper right", fontsize=8)
-    ax.grid(True, alpha=0.3)
-    ax_r.axhline(0.0, color="0.3", lw=0.8)
-    ax_r.plot(t, (v - vp) * 1000.0, color="tab:orange", ls="--", lw=1.2, label="measured − paper")
-    ax_r.plot(t, (v - vo) * 1000.0, color="black", lw=1.0, label="measured − ODE")
-    ax_r.set_xlabel("time [s]")
-    ax_r.set_ylabel("residual [mm/s]")
-    ax_r.legend(loc="upper right", fontsize=8)
-    ax_r.grid(True, alpha=0.3)
-    return fig
-
-
-def _g(x, digits: int = 4) -> str:
-    if x is None:
-        return "—"
-    if isinstance(x, float) and not math.isfinite(x):
-        return "—"
-    return f"{x:.{digits}g}"
-
-
-def _pm(x, se, digits: int = 4) -> str:
-    return f"{_g(x, digits)} ± {_g(se, 2)}"
-
-
-def format_glide(result: GlideResult) -> str:
-    """Terminal summary of a glide test (plain text)."""
-    p, o, sp = result.paper, result.ode, result.speed
-    lines = [
-        f"glide test: {result.trial}  (m dv/dt = -(k1 v^2 + mu m g), seed 000 app. 8.5)",
-        f"  window {result.window[0]:.3f}–{result.window[1]:.3f} s, {sp.t.size} samples; speed "
-        f"{sp.v[0]:.3f} -> {sp.v[-1]:.3f} m/s (mean {np.mean(sp.v):.3f}); mass {result.mass:g} kg "
-        f"({result.mass_source}), g {result.g:g}",
-        f"  speed: {sp.method}; position residual RMS "
-        + ", ".join(f"{c} {1000 * r:.2g} mm" for c, r in sp.position_rms.items()),
-        "",
-        f"  paper (eqs. 25-27, beta = {p.beta:g} assumed):",
-        f"    deceleration a = {_pm(p.a, p.a_se)} m/s^2, F = {p.force:.4g} N, line R^2 = {p.r2:.5f}, "
-        f"residual RMS {1000 * p.residual_rms:.3g} mm/s",
-        f"    k1 = {_pm(p.k1, p.k1_se)} kg/m (mean speed {p.v_mean:.3f} m/s; "
-        f"with RMS speed {p.k1_rms:.4g}),  mu = {_pm(p.mu, p.mu_se)}",
-        "  ODE fit (k1 and mu identified, no beta needed):",
-        f"    k1 = {_pm(o.k1, o.k1_se)} kg/m,  mu = {_pm(o.mu, o.mu_se)},  v0 = {_pm(o.v0, o.v0_se)} m/s",
-        f"    corr(k1, mu) = {o.corr_k1_mu:+.3f}, implied beta = {_pm(o.beta_implied, o.beta_implied_se, 3)}, "
-        f"R^2 = {o.r2:.6f}, residual RMS {1000 * o.residual_rms:.3g} mm/s",
-    ]
-    if result.truth:
-        tr = result.truth
-        lines.append(f"  truth (trial metadata): k1 = {_g(tr.get('k1'))}, mu = {_g(tr.get('mu'))}")
-    for w in result.warnings:
-        lines.append(f"  warning: {w}")
-    return "\n".join(lines)
-
-
-def render_glide_report(result: GlideResult, png: bytes | None = None) -> str:
-    """Self-contained HTML page of a glide test (figure embedded as base64 PNG)."""
-
-    from ..report.html import figure_png, render_page, table_html
-
-    p, o = result.paper, result.ode
-    if png is None:
-        png = figure_png(fig_glide(result))
-    rows = [
-        ("paper (app. 8.5, eqs. 25–27), β assumed", _pm(p.k1, p.k1_se), _pm(p.mu, p.mu_se),
-         f"{p.beta:g} (assumed)", f"{p.r2:.5f}", f"{1000 * p.residual_rms:.3g}"),
-        ("ODE fit, closed-form v(t)", _pm(o.k1, o.k1_se), _pm(o.mu, o.mu_se),
-         f"{_pm(o.beta_implied, o.beta_implied_se, 3)} (implied)", f"{o.r2:.6f}",
-         f"{1000 * o.residual_rms:.3g}"),
-    ]
-    if result.truth and "k1" in result.truth and "mu" in result.truth:
-        tr = result.truth
-        rows.append(("truth (trial metadata)", _g(float(tr["k1"])), _g(float(tr["mu"])), "", "", ""))
-    sp = result.speed
-    inputs = [
-        ("trial", result.trial), ("source", result.source or "—"),
-        ("mass", f"{result.mass:g} kg ({result.mass_source})"), ("g", f"{result.g:g} m/s²"),
-        ("β assumed by the paper estimator", f"{result.beta:g}"),
-        ("window", f"{result.window[0]:.3f} – {result.window[1]:.3f} s ({sp.t.size} samples)"),
-        ("speed", f"{sp.v[0]:.3f} → {sp.v[-1]:.3f} m/s, mean {np.mean(sp.v):.3f} m/s"),
-        ("speed signal", sp.method),
-        ("position residual RMS", ", ".join(f"{c} {1000 * r:.2g} mm" for c, r in sp.position_rms.items())),
-        ("paper: deceleration a", f"{_pm(p.a, p.a_se)} m/s², F_friction = m a = {p.force:.4g} N"),
-        ("paper: k1 with RMS speed", f"{p.k1_rms:.4g} kg/m"),
-        ("ODE: v0, corr(k1, μ)", f"{_pm(o.v0, o.v0_se)} m/s, {o.corr_k1_mu:+.3f}"),
-        ("uncertainties", f"standard errors; {o.se_method}"),
-    ]
-    caption = (
-        "Speed during the glide (grey, from a smooth fit of the body position) with the two "
-        "estimators' models, and their residuals. The paper's method (seed 000 appendix 8.5) fits a "
-        "straight line: it measures only the mean deceleration, i.e. the total friction force, and "
-        f"needs the assumed split β = {p.beta:g} between air drag and ice friction to give k1 and μ; "
-        "a wrong β biases both (k1 in proportion to β, μ to 1 − β). The ODE fit uses the change of "
-        "deceleration with speed (the curvature of v(t)) and identifies both coefficients without β; "
-        "the β it implies is shown in the table. Uncertainties are standard errors from noise only.")
-    warn = "".join(f"<p><b>warning:</b> {_html.escape(w)}</p>" for w in result.warnings)
-    blocks = [
-        ("Model", "<p>m dv/dt = −(k1 v² + μ m g) (seed 000, section 3.5 and appendix 8.5).</p>" + warn),
-        ("Estimates", table_html(("estimator", "k1 [kg/m]", "μ [–]", "β (air share)", "fit R²",
-                                  "residual RMS [mm/s]"), rows, (False,) * 6)
-         + "<p>k1 of the paper uses the mean speed of the window in eq. 26.</p>"),
-        ("Inputs and fit", table_html(("item", "value"), inputs, (False, False))),
-    ]
-    return render_page(f"skatesim glide test — {result.trial}", blocks, [("glide speed and fits", png, caption)])
+#: Files :func:`write_glide` writes, in order.
+GLIDE_FILES = ("glide.csv", "summary.json", "fig_glide.png", "report.html")
 
 
 def write_glide(result: GlideResult, out_dir: str | os.PathLike) -> list[Path]:
@@ -980,26 +913,43 @@ def write_glide(result: GlideResult, out_dir: str | os.PathLike) -> list[Path]:
 
     All four files appear in `out_dir` together, or (on error) none do;
     other files already in `out_dir` are kept. Output is deterministic (no
-    timestamps).
+    timestamps). The figure and the page come from :mod:`skatesim.report.glide`.
 
     Returns
     -------
     list of Path
         The written files, in the order above.
     """
-    out_dir = Path(out_dir)
-    names = ["glide.csv", "summary.json", "fig_glide.png", "report.html"]
-    df = result.to_pandas()
+    from ..report import glide as report_glide
     from ..report.html import figure_png
 
-    summary = dumps(result.to_dict())
-    png = figure_png(fig_glide(result))
-    page = render_glide_report(result, png)
+    out_dir = Path(out_dir)
     with atomic_output_dir(out_dir) as stage:
         buf = io.StringIO()
-        df.to_csv(buf, index=False, lineterminator="\n", float_format="%.10g")
-        (stage / names[0]).write_text(buf.getvalue(), encoding="utf-8")
-        (stage / names[1]).write_text(summary, encoding="utf-8")
-        (stage / names[2]).write_bytes(png)
-        (stage / names[3]).write_text(page, encoding="utf-8")
-    return [out_dir / n for n in names]
+        result.table.to_csv(buf, index=False, lineterminator="\n", float_format="%.10g")
+        (stage / GLIDE_FILES[0]).write_text(buf.getvalue(), encoding="utf-8")
+        (stage / GLIDE_FILES[1]).write_text(dumps(result.to_dict()), encoding="utf-8")
+        png = figure_png(report_glide.fig_glide(result))
+        (stage / GLIDE_FILES[2]).write_bytes(png)
+        (stage / GLIDE_FILES[3]).write_text(report_glide.render_glide_report(result, png), encoding="utf-8")
+    return [out_dir / n for n in GLIDE_FILES]
+
+
+# Presentation lives in skatesim.report.glide; these names forward to it (imported on first use,
+# so importing this module loads no plotting code).
+def fig_glide(result: GlideResult):
+    """:func:`skatesim.report.glide.fig_glide` (kept here for compatibility)."""
+    from ..report.glide import fig_glide as _fig
+    return _fig(result)
+
+
+def format_glide(result: GlideResult) -> str:
+    """:func:`skatesim.report.glide.format_glide` (kept here for compatibility)."""
+    from ..report.glide import format_glide as _fmt
+    return _fmt(result)
+
+
+def render_glide_report(result: GlideResult, png: bytes | None = None) -> str:
+    """:func:`skatesim.report.glide.render_glide_report` (kept here for compatibility)."""
+    from ..report.glide import render_glide_report as _render
+    return _render(result, png)

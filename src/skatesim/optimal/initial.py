@@ -96,7 +96,7 @@ def pattern_from_trial(trial, *, n_harmonics: int = 6, switching: str = "auto",
 def stroke_speed(pattern: FourierPattern, params, velocity, n_steps: int):
     """One left stroke from ``velocity``: mean speed (m/s) and the mirrored post-switch velocity."""
     t = stroke_grid(pattern, n_steps)
-    res = simulate(pattern.inputs(t, [0.0, 0.0, velocity[0], velocity[1]]), params, initial="given")
+    res = simulate(pattern.inputs(t, [0.0, 0.0, velocity[0], velocity[1]]), params)
     c = res.columns
     v_plus, _, _ = switch_projection(pattern, params, [c["body_vx"][-1], c["body_vy"][-1]])
     return float(c["body_x"][-1] / (pattern.period / 2)), np.array([v_plus[0], -v_plus[1]])

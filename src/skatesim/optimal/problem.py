@@ -1,4 +1,4 @@
-"""Problem definition of the optimal-coordination problem (seed 000 appendix 8.6).
+"""Problem definition of the optimal-coordination problem (Schwab, Fintelman & den Braver, appendix 8.6).
 
 Everything is SI (m, s, rad, N, W). The technique is a *symmetric* periodic
 pattern: the left leg's extensions ``u(t)``, ``v(t)`` and steer ``psi(t)``
@@ -63,8 +63,8 @@ LIMIT_DEFAULTS = {
                        "source": "assumption: the bundled virtual pattern reaches 0.36 rad/s; 2 rad/s "
                                  "leaves room while excluding blade flicks"},
     "f0_per_kg": {"value": 40.0, "unit": "N/kg",
-                  "source": "assumption (seed 000 cites leg-press data of Vandervoort et al. without "
-                            "numbers): chosen so the bundled rider-1 virtual pattern (peak F_T dv/dt "
+                  "source": "assumption (Schwab, Fintelman & den Braver cite leg-press data of Vandervoort "
+                            "et al. without numbers): chosen so the bundled rider-1 virtual pattern (peak F_T dv/dt "
                             "1370 W at dv/dt = 2.06 m/s) is just feasible; replace by the skater's own"},
     "vmax": {"value": 6.0, "unit": "m/s",
              "source": "assumption, as f0_per_kg (with f0 = 40 N/kg the Hill curve then allows "
@@ -76,7 +76,7 @@ LIMIT_DEFAULTS = {
 
 @dataclass(frozen=True)
 class OptimalLimits:
-    """Physiological limits of the skater (seed 000 appendix 8.6).
+    """Physiological limits of the skater (Schwab, Fintelman & den Braver, appendix 8.6).
 
     Parameters
     ----------

@@ -18,14 +18,20 @@ power but 376 W by eq. 29, a technique the forward problem rejects at
 all three, the epigraph form of minimising their maximum: the forward graph
 with its power parameter replaced by ``P``, one more row
 ``speed - target >= 0``, and the objective ``P / 100 W + regularization``.
+
+:func:`run_min_power` computes and returns an :class:`~.result.OptimalResult`
+(``kind = "min_power"``); :func:`write_min_power` writes it. The text summary
+is :func:`skatesim.report.optimal.format_min_power`.
 """
 
 from __future__ import annotations
 
 import json
 import math
+import os
 import time as _time
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 
@@ -33,8 +39,9 @@ from ..errors import ParameterError, SkatesimError
 from ..parameters import positive_number
 from .nlp_casadi import _bounds, _ipopt_options, _key, _require, _solver, _SOLVERS
 from .problem import OptimalProblem, OptimalSettings, default_limits
-from .run import (LIMIT_SOURCES, _json_default, _params_and_initial, active_constraints, check_constraints,
-                  resimulate, switch_work_per_switch, technique_metrics)
+from .result import OptimalResult
+from .run import (LIMIT_SOURCES, _diagnostics, _json_default, _params_and_initial, _trial_name, active_constraints,
+                  check_constraints, resimulate, switch_work_per_switch, technique_metrics)
 from .transcription import Layout, _violation, evaluate, initial_vector, layout_for
 
 try:  # optional dependency, as in nlp_casadi
@@ -42,7 +49,7 @@ try:  # optional dependency, as in nlp_casadi
 except ImportError:  # pragma: no cover - exercised only without casadi
     ca = None
 
-__all__ = ["POWER_PLACEHOLDER", "min_power_solver", "min_power", "run_min_power", "format_min_power",
+__all__ = ["POWER_PLACEHOLDER", "min_power_solver", "min_power", "run_min_power", "write_min_power",
            "drag_limited_power"]
 
 #: power_avg (W) of the limits handed to the reverse problem. OptimalLimits needs
@@ -206,7 +213,7 @@ def _check_target(target_speed) -> float:
 
 def run_min_power(trial_or_params, *, target_speed: float, model: str = "three-mass-2d",
                   settings: OptimalSettings | None = None, overrides=None, height=None,
-                  limits: dict | None = None, initial_speed: float = 8.6, out_dir=None) -> dict:
+                  limits: dict | None = None, initial_speed: float = 8.6) -> OptimalResult:
     """Find the technique that holds ``target_speed`` with the least average (aerobic) power.
 
     Parameters
@@ -230,18 +237,17 @@ def run_min_power(trial_or_params, *, target_speed: float, model: str = "three-m
         the unknown here.
     initial_speed : float
         Speed of the virtual skater's initial pattern, m/s (ThreeMassParams only).
-    out_dir : path, optional
-        If given, ``summary.json`` and ``results.csv`` are written there atomically.
 
     Returns
     -------
-    dict
-        ``summary`` (JSON-safe: ``target_speed``, ``speed_optimal``,
-        ``speed_resimulated`` (m/s), ``power_min`` and ``power_drag_limit``
-        (W), ``violations`` (re-simulated, units in the keys),
-        ``technique``, ``active_constraints``, ``solver``, ``limits`` with
-        ``power_avg`` = ``power_min``, ...), ``results`` (DataFrame of the
-        re-simulated technique) and ``solution`` (:func:`min_power`'s dict).
+    OptimalResult
+        ``kind = "min_power"``; ``.summary`` (JSON-safe: ``target_speed``,
+        ``speed_optimal``, ``speed_resimulated`` (m/s), ``power_min`` and
+        ``power_drag_limit`` (W), ``violations`` (re-simulated, units in the
+        keys), ``technique``, ``active_constraints``, ``solver``, ``limits``
+        with ``power_avg`` = ``power_min``, ...), ``.table`` (the re-simulated
+        technique's results, with units) and ``.solution`` (:func:`min_power`'s
+        dict). Nothing is written: see :func:`write_min_power`.
 
     Raises
     ------
@@ -277,7 +283,7 @@ def run_min_power(trial_or_params, *, target_speed: float, model: str = "three-m
     described = lim.describe()
     described["power_avg"] = {"value": power, "unit": "W", "note": "the least power found for the target"}
     summary = {
-        "model": model, "initial_source": source,
+        "model": model, "trial": _trial_name(trial_or_params), "initial_source": source,
         "params": {k: getattr(params, k) for k in ("mass", "alpha", "k1", "mu", "g")},
         "limits": described,
         "limit_sources": {**LIMIT_SOURCES, "power_avg": "result (least power for the target speed)"},
@@ -305,28 +311,27 @@ def run_min_power(trial_or_params, *, target_speed: float, model: str = "three-m
         "velocity_optimal": sol["velocity"].tolist(),
         "seconds_total": _time.perf_counter() - t0,
     }
-    out = {"summary": summary, "results": df, "solution": sol}
-    if out_dir is not None:
-        from ..io.atomic import atomic_output_dir
-        with atomic_output_dir(out_dir) as d_out:
-            df.to_csv(d_out / "results.csv", index=False)
-            (d_out / "summary.json").write_text(json.dumps(summary, indent=2, default=_json_default))
-    return out
+    return OptimalResult(t=res.t, energy=dict(res.energy), diagnostics=_diagnostics(summary, res),
+                         success=bool(sol["converged"]), message=str(sol["status"]), kind="min_power",
+                         summary=summary, solution=sol, resimulated=res)
 
 
-def format_min_power(summary: dict) -> str:
-    """Plain-text summary of :func:`run_min_power`'s summary, for the CLI."""
-    s = summary
-    active = [k for k, v in s["active_constraints"].items() if v["active"] and k != "power_avg"]
-    worst = {k: v for k, v in s["violations"].items() if v > 0}
-    lines = [f"least average power for {s['target_speed']:.3f} m/s ({s['model']}, mass {s['params']['mass']:g} kg):",
-             f"  power {s['power_min']:.1f} W (positive leg power {s['power_positive']:.1f} W, eq. 29 "
-             f"{s['power_avg_eq29']:.1f} W); drag and friction alone at this speed {s['power_drag_limit']:.1f} W "
-             f"(ratio {s['power_min_over_drag_limit']:.3f})",
-             f"  speed {s['speed_optimal']:.4f} m/s optimum, {s['speed_resimulated']:.4f} m/s re-simulated; "
-             f"stroke time {s['stroke_time']:.3f} s",
-             f"  other active constraints: {', '.join(active) if active else 'none'}",
-             "  re-simulated violations: " + (", ".join(f"{k} {v:.3g}" for k, v in worst.items()) or "none"),
-             f"  solver: IPOPT {s['solver']['status']}, {s['solver']['iterations']} iterations, "
-             f"{s['solver']['seconds']:.1f} s (+ {s['solver']['build_seconds']:.1f} s building the NLP)"]
-    return "\n".join(lines)
+def write_min_power(result: OptimalResult, out_dir: str | os.PathLike) -> list[Path]:
+    """Write ``results.csv`` and ``summary.json`` of :func:`run_min_power` atomically.
+
+    Both files appear in ``out_dir`` together, or (on error) neither does;
+    other files already there are kept.
+
+    Returns
+    -------
+    list of Path
+        The written files, in the order above.
+    """
+    from ..io.atomic import atomic_output_dir
+
+    out_dir = Path(out_dir)
+    names = ["results.csv", "summary.json"]
+    with atomic_output_dir(out_dir) as d:
+        result.table.to_csv(d / names[0], index=False)
+        (d / names[1]).write_text(json.dumps(result.summary, indent=2, default=_json_default))
+    return [out_dir / n for n in names]

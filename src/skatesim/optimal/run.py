@@ -1,11 +1,19 @@
-"""Optimal technique: run, re-simulate, sweep over average power, write results."""
+"""Optimal technique: run, re-simulate, sweep over average power; write results.
+
+:func:`run_optimize` computes and returns an :class:`~.result.OptimalResult`
+(it writes nothing); :func:`write_optimize` writes one into a folder
+atomically. The text summary, figures and HTML page are in
+:mod:`skatesim.report.optimal`.
+"""
 
 from __future__ import annotations
 
 import json
 import math
+import os
 import time as _time
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -18,10 +26,12 @@ from ..physiology import max_power_at
 from ..signals.fourier import PiecewiseSeries
 from .initial import pattern_from_trial, pattern_from_virtual, periodic_velocity
 from .problem import LIMIT_DEFAULTS, OptimalProblem, OptimalSettings, default_limits
-from .transcription import layout_for, solve, vertical_terms
+from .result import OptimalResult
+from .solvers import solve
+from .transcription import layout_for, vertical_terms
 
 __all__ = ["resimulate", "check_constraints", "run_optimize", "write_optimize", "power_sweep", "parse_sweep",
-           "technique_metrics", "format_optimize", "drag_limited_speed", "active_constraints", "near_optimal"]
+           "technique_metrics", "drag_limited_speed", "active_constraints", "near_optimal", "OptimalResult"]
 
 
 def _pair_inputs(pattern, time, velocity, n_pairs):
@@ -62,9 +72,9 @@ def resimulate(pattern, velocity, params, settings: OptimalSettings):
     inputs = _pair_inputs(pattern, t, velocity, settings.resim_pairs)
     if pattern.height is not None:
         from ..models import two_mass_3d
-        res = two_mass_3d.simulate(inputs, params, initial="given")
+        res = two_mass_3d.simulate(inputs, params)
     else:
-        res = simulate(inputs, params, initial="given")
+        res = simulate(inputs, params)
     i0 = int(np.argmin(np.abs(t - T * (settings.resim_pairs - 1))))
     x = res.columns["body_x"]
     return res, float((x[-1] - x[i0]) / (t[-1] - t[i0]))
@@ -75,8 +85,8 @@ def _push_from_table(df, side, params):
 
     The leg's force on the skate is the skate's mass times its acceleration
     minus the ice force (lateral ``F_T`` medial, friction along the blade)
-    and the skate's share of the air drag (three-mass layout, seed 000
-    section 3.5); the push is its component along the blade's outward
+    and the skate's share of the air drag (three-mass layout, Schwab,
+    Fintelman & den Braver section 3.5); the push is its component along the blade's outward
     normal. An independent recomputation of the NLP's ``F_push``/``w_push``.
     """
     three = hasattr(params, "alpha")
@@ -272,6 +282,13 @@ def switch_work_per_switch(res) -> float:
 
 
 MODELS = ("three-mass-2d", "two-mass-3d")
+
+#: How closely a length limit (leg reach, leg length, body height) holds on the re-simulated table,
+#: m. IPOPT enforces the limits on its collocation grid; the re-simulation samples the same pattern
+#: on a finer grid and with the ordinary simulator, so between grid points and after its own
+#: projection a bound can be passed by up to about 2e-5 m (measured). The checks and the tests allow
+#: this margin, and no other.
+RESIMULATION_LENGTH_TOLERANCE = 1e-4
 
 
 def _params_and_initial(trial_or_params, model, overrides, settings, speed):
@@ -477,8 +494,9 @@ def parse_sweep(spec: str) -> tuple[str, list]:
 
 
 def run_optimize(trial_or_params, *, model: str = "three-mass-2d", power_avg: float, sweep=None,
-                 out_dir=None, settings: OptimalSettings | None = None, overrides=None, height=None,
-                 limits: dict | None = None, initial_speed: float = 8.6, show_progress: bool = False) -> dict:
+                 settings: OptimalSettings | None = None, overrides=None, height=None,
+                 limits: dict | None = None, initial_speed: float = 8.6,
+                 show_progress: bool = False) -> OptimalResult:
     """Find the technique of maximal steady-state mean forward speed.
 
     Parameters
@@ -488,14 +506,12 @@ def run_optimize(trial_or_params, *, model: str = "three-mass-2d", power_avg: fl
         guess, its metadata the mass) or a skater (initial guess: the virtual
         skater's :func:`steady_pattern` at ``initial_speed`` m/s).
     model : str
-        Only ``"three-mass-2d"``.
+        ``"three-mass-2d"`` or ``"two-mass-3d"`` (the body height is optimised too).
     power_avg : float
         Aerobic power, W.
     sweep : sequence of float or str, optional
         Average powers (W) for the power sweep, or a CLI spec
         ``"power-avg=250:450:25"`` (:func:`parse_sweep`).
-    out_dir : path, optional
-        If given, :func:`write_optimize` writes the results there.
     settings : OptimalSettings, optional
     overrides : dict, optional
         Model parameters (``mass``, ``alpha``, ``k1``, ``mu``).
@@ -503,15 +519,20 @@ def run_optimize(trial_or_params, *, model: str = "three-mass-2d", power_avg: fl
         Skater height, m (scales the leg reach; default 1.80 m).
     limits : dict, optional
         Overrides of :func:`default_limits` (``leg_max``, ``f0``, ``vmax``, ...).
+    initial_speed : float
+        Speed of the virtual skater's initial pattern, m/s (skater parameters only).
     show_progress : bool
         Progress bar on standard error for the power sweep.
 
     Returns
     -------
-    dict
-        ``summary`` (JSON-safe), ``results`` (DataFrame of the re-simulated
-        optimum), ``initial`` (DataFrame of the re-simulated initial pattern),
-        ``sweep`` (list of rows), ``solution`` (SolveResult).
+    OptimalResult
+        ``kind = "max_speed"``; ``.table`` is the re-simulated optimum's
+        results table (with units), ``.summary`` the JSON-safe summary,
+        ``.solution`` the :class:`~.transcription.SolveResult`, ``.initial``
+        the re-simulated initial pattern, ``.sweep`` the power sweep (one row
+        per power, with units; empty without ``sweep``), ``.diagnostics`` the
+        solver's details. Nothing is written: see :func:`write_optimize`.
     """
     settings = settings or OptimalSettings()
     if isinstance(sweep, str):
@@ -530,7 +551,7 @@ def run_optimize(trial_or_params, *, model: str = "three-mass-2d", power_avg: fl
     sweep_rows = (power_sweep(params, pat, v0, speed0, sweep, settings, limits, height, show_progress)
                   if sweep else [])
     summary = {
-        "model": model, "initial_source": source,
+        "model": model, "trial": _trial_name(trial_or_params), "initial_source": source,
         "params": {k: getattr(params, k) for k in ("mass", "alpha", "eta", "k1", "mu", "g") if hasattr(params, k)},
         "limits": lim.describe(), "limit_sources": LIMIT_SOURCES,
         "assumptions": ASSUMPTIONS,
@@ -562,11 +583,24 @@ def run_optimize(trial_or_params, *, model: str = "three-mass-2d", power_avg: fl
         "velocity_optimal": sol.velocity.tolist(), "sweep": sweep_rows,
         "seconds_total": _time.perf_counter() - t0,
     }
-    out = {"summary": summary, "results": df, "initial": init_res.to_pandas(), "sweep": sweep_rows,
-           "solution": sol}
-    if out_dir is not None:
-        write_optimize(out, out_dir)
-    return out
+    return OptimalResult(t=res.t, energy=dict(res.energy), diagnostics=_diagnostics(summary, res),
+                         success=bool(sol.success), message=str(sol.message), kind="max_speed",
+                         summary=summary, solution=sol, resimulated=res, initial=init_res)
+
+
+def _trial_name(trial_or_params):
+    """The trial's name, or None for skater parameters."""
+    from ..models import two_mass_3d
+    if isinstance(trial_or_params, (ThreeMassParams, two_mass_3d.TwoMassParams)):
+        return None
+    return getattr(trial_or_params, "name", None)
+
+
+def _diagnostics(summary: dict, res) -> dict:
+    """``OptimalResult.diagnostics``: the solver's details, the defects, the re-simulated violations."""
+    return {**summary["solver"], "defect_max": summary["defect_max"], "violations": summary["violations"],
+            "violations_on_optimiser_grid": summary["violations_on_optimiser_grid"],
+            "resimulation": dict(res.diagnostics)}
 
 
 #: Where each limit's default comes from (printed with the value; see problem.LIMIT_DEFAULTS).
@@ -591,90 +625,41 @@ ASSUMPTIONS = [
 ]
 
 
-def format_optimize(s: dict, name: str = "") -> str:
-    """Plain-text summary of :func:`run_optimize`'s summary (limits with their sources included)."""
-    lines = [f"optimal technique{f' for {name!r}' if name else ''} at {s['power_avg_limit']:g} W "
-             f"({s['model']}, mass {s['params']['mass']:g} kg, k1 {s['params']['k1']:g} N s^2/m^2, "
-             f"mu {s['params']['mu']:g}):",
-             f"  mean speed {s['speed_initial']:.3f} m/s (initial pattern) -> {s['speed_optimal']:.3f} m/s "
-             f"(optimum, {100 * s['speed_gain_relative']:+.1f} %), {s['speed_resimulated']:.3f} m/s re-simulated; "
-             f"drag limit at this power {s['speed_drag_limit']:.3f} m/s"
-             + ("" if s.get("initial_feasible", True) else
-                "; the initial pattern breaks the limits, so its speed is no lower bound"),
-             f"  stroke time {s['stroke_time']:.3f} s; positive power {s['power_avg']:.1f} W "
-             f"(active leg net {s['power_avg_active_leg']:.1f} W)"]
-    if s.get("near_optimal"):
-        no = s["near_optimal"]
-        lines.append(f"  techniques within {100 * no['fraction']:g} % of the best speed: stroke time "
-                     f"{no['stroke_time_min']:.3f} to {no['stroke_time_max']:.3f} s")
-    lines.append("  limits used:")
-    for k, v in s["limits"].items():
-        lines.append(f"    {k} = {v['value']} {v['unit'] if 'unit' in v else ''}  [{s['limit_sources'].get(k, '')}]")
-    active = [k for k, v in s["active_constraints"].items() if v["active"]]
-    lines.append(f"  active constraints: {', '.join(active) if active else 'none'}")
-    for k, v in (s.get("violations") or {}).items():
-        lines.append(f"  largest re-simulated violation of {k}: {v:.3g}")
-    lines.append(f"  solver: {s['solver']['message']}, {s['solver']['seconds']:.1f} s "
-                 f"(+ {s['solver']['build_seconds']:.1f} s building the NLP)")
-    return "\n".join(lines)
+def write_optimize(result: OptimalResult, out_dir: str | os.PathLike) -> list[Path]:
+    """Write ``results.csv``, ``summary.json``, ``fig_*.png`` and ``report.html`` atomically.
 
+    All files appear in ``out_dir`` together, or (on error) none do; other
+    files already there are kept. The figures and the page come from
+    :mod:`skatesim.report.optimal`.
 
-def write_optimize(result: dict, out_dir) -> None:
-    """Write results.csv, summary.json, fig_*.png and report.html atomically."""
+    Parameters
+    ----------
+    result : OptimalResult
+        Of :func:`run_optimize`.
+    out_dir : path-like
+
+    Returns
+    -------
+    list of Path
+        The written files: results.csv, summary.json, the figures, report.html.
+    """
     from ..io.atomic import atomic_output_dir
-    from ..report.html import figure_png, render_page, table_html
-    from ..report import optimal_figures as of
+    from ..report import optimal as report_optimal
+    from ..report.html import figure_png
 
-    s = result["summary"]
-    figs = [("Leg extensions and steer", of.fig_pattern(result["results"], result["initial"]),
-             "optimal (solid) vs initial (dashed), left leg"),
-            ("Body path", of.fig_path(result["results"], result["initial"]), "top view"),
-            ("Forces and power", of.fig_forces_power(result["results"], result["initial"]),
-             "lateral ice force and leg power of the active leg")]
-    if result["sweep"]:
-        bounds = [b / 2 for b in s["settings"]["period_bounds"]]
-        figs.append(("Power sweep", of.fig_sweep(result["sweep"], bounds),
-                     "speed against average power; band: stroke times of techniques within "
-                     f"{100 * s['settings']['near_optimal']:g} % of the best speed (dotted: the stroke-time "
-                     "bounds)"))
-    pngs = [(title, figure_png(fig), cap) for title, fig, cap in figs]
-    rows = [[k, s[k]] for k in ("speed_initial", "speed_optimal", "speed_resimulated", "speed_gain",
-                                "speed_drag_limit", "power_avg", "power_avg_net", "power_avg_active_leg",
-                                "switch_work_per_stroke", "stroke_time")]
-    if s["near_optimal"]:
-        no = s["near_optimal"]
-        rows += [["near-optimal stroke time min (s)", no["stroke_time_min"]],
-                 ["near-optimal stroke time max (s)", no["stroke_time_max"]]]
-    limits = [[k, v.get("value") if isinstance(v, dict) else v, v.get("unit", "") if isinstance(v, dict) else "",
-               LIMIT_SOURCES.get(k, "")] for k, v in s["limits"].items()]
-    blocks = [("Summary", table_html(["quantity", "value"], rows, (False, True))),
-              ("Limits used", table_html(["limit", "value", "unit", "source"], limits, (False, True, False, False))),
-              ("Active constraints at the optimum (smallest slack)",
-               table_html(["constraint", "smallest slack", "unit", "active"],
-                          [[k, v["min_slack"], v["unit"], v["active"]] for k, v in s["active_constraints"].items()],
-                          (False, True, False, False))),
-              ("Constraint violations (re-simulated; 0 = satisfied)",
-               table_html(["constraint (unit)", "refined grid", "optimiser grid"],
-                          [[k, v, s["violations_on_optimiser_grid"].get(k, float("nan"))]
-                           for k, v in s["violations"].items()], (False, True, True)))]
-    pps = s["power_per_stroke"]
-    blocks.append(("Power per stroke (re-simulated; W)",
-                   table_html(["pattern", "side", "start (s)", "duration (s)", "positive, both legs",
-                               "active leg (eq. 28)", "F_T v' (eq. 29)"],
-                              [[name, r["side"], r["t_start"], r["duration"], r["power_positive"],
-                                r["power_active"], r["power_eq29"]] for name in ("optimal", "initial")
-                               for r in pps[name]], (False, False, True, True, True, True, True))))
-    if result["sweep"]:
-        keys = list(result["sweep"][0])
-        blocks.append(("Power sweep", table_html(keys, [[r[k] for k in keys] for r in result["sweep"]],
-                                                 [True] * len(keys))))
-    html = render_page("skatesim optimize", blocks, pngs)
+    out_dir = Path(out_dir)
+    pngs = [(title, figure_png(fig), cap) for title, fig, cap in report_optimal.optimize_figures(result)]
+    html = report_optimal.render_optimize_report(result, pngs)
+    names = ["results.csv", "summary.json"]
+    names += [f"fig_{i + 1}_{title.lower().replace(' ', '_')}.png" for i, (title, _, _) in enumerate(pngs)]
+    names.append("report.html")
     with atomic_output_dir(out_dir) as d:
-        result["results"].to_csv(d / "results.csv", index=False)
-        (d / "summary.json").write_text(json.dumps(s, indent=2, default=_json_default))
-        for i, (title, png, _) in enumerate(pngs):
-            (d / f"fig_{i + 1}_{title.lower().replace(' ', '_')}.png").write_bytes(png)
-        (d / "report.html").write_text(html)
+        result.table.to_csv(d / names[0], index=False)
+        (d / names[1]).write_text(json.dumps(result.summary, indent=2, default=_json_default))
+        for name, (_, png, _) in zip(names[2:-1], pngs):
+            (d / name).write_bytes(png)
+        (d / names[-1]).write_text(html)
+    return [out_dir / n for n in names]
 
 
 def _json_default(o):

@@ -18,28 +18,28 @@ the same discrete model that ``skatesim analyze`` integrates. Constraints:
   lateral position return to its start after a pair;
 * limits (:class:`~skatesim.optimal.problem.OptimalLimits`).
 
-This module is the NumPy implementation of that NLP. :func:`solve` hands it
-to CasADi/IPOPT with exact derivatives (:mod:`skatesim.optimal.nlp_casadi`,
-the default, ``settings.solver='ipopt'``) or to SciPy's SLSQP with
-forward-difference derivatives (``'slsqp'``, a fallback that in practice
-stops at its iteration limit). Either way the returned :class:`Evaluation`
-is computed here, independently of the CasADi graph.
+This module is the NumPy implementation of that NLP and its SciPy SLSQP
+solve (``_slsqp``). :func:`skatesim.optimal.solvers.solve` hands it to
+CasADi/IPOPT with exact derivatives (:mod:`skatesim.optimal.nlp_casadi`, the
+default, ``settings.solver='ipopt'``) or to SLSQP with forward-difference
+derivatives (``'slsqp'``, a fallback that in practice stops at its iteration
+limit); it lives in its own module because ``nlp_casadi`` builds on this one.
+Either way the returned :class:`Evaluation` is computed here, independently
+of the CasADi graph.
 """
 
 from __future__ import annotations
 
-import time as _time
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import minimize
 
-from ..errors import SkatesimError
 from ..models import three_mass_equations as eqs
 from ..models.three_mass_2d import _param_tuple, layout_of, simulate
 from .problem import FourierPattern, OptimalProblem
 
-__all__ = ["Layout", "Evaluation", "evaluate", "solve", "SolveResult"]
+__all__ = ["Layout", "Evaluation", "evaluate", "SolveResult"]
 
 #: Scale of each variable group (scaled variable = physical / scale).
 SCALES = {"u": 0.05, "v": 0.05, "steer": 0.02, "height": 0.02, "period": 0.1, "velocity": 1.0}
@@ -365,7 +365,7 @@ def eq29_average(P_nodes, P_mids, h, ts):
 
 
 def vertical_terms(params, z, z_dot, z_ddot):
-    """two-mass-3d vertical quantities with the body height prescribed (seed 001).
+    """two-mass-3d vertical quantities with the body height prescribed (van der Kruk et al.).
 
     Returns the power of the leg's vertical force on the body
     ``m_B (g + z'') z'`` (W), the vertical ice force ``F_z = m_B (g + z'') +
@@ -616,83 +616,11 @@ def _slsqp(problem, layout, z0, fixed_period=None, feasibility_tol=1e-4):
     return sol, ev
 
 
-def solve(problem: OptimalProblem, *, z0: np.ndarray | None = None, fixed_period: float | None = None,
-          feasibility_tol: float = 1e-4) -> SolveResult:
-    """Solve the NLP from the problem's initial guess (plus seeded random restarts).
-
-    With ``settings.solver == 'ipopt'`` (default) this is
-    :func:`skatesim.optimal.nlp_casadi.solve_ipopt` (exact derivatives,
-    feasibility tolerance at most 1e-6); with ``'slsqp'`` the SciPy fallback.
-
-    Parameters
-    ----------
-    problem : OptimalProblem
-    z0 : ndarray, optional
-        Scaled start vector (warm start); default from ``problem.initial``.
-    fixed_period : float, optional
-        Fix the stroke-pair period T (s): used for the spread of
-        near-optimal techniques.
-    feasibility_tol : float
-        Largest scaled constraint violation for a start to count as feasible.
-
-    Returns
-    -------
-    SolveResult
-        The fastest feasible solution among the starts.
-
-    Raises
-    ------
-    SkatesimError
-        If no start reaches a feasible point.
-    """
-    s = problem.settings
-    layout = layout_for(problem)
-    t_start = _time.perf_counter()
-    if z0 is None:
-        z0 = initial_vector(problem, layout)
-    starts = [("initial", z0)]
-    rng = np.random.default_rng(s.seed)
-    for i in range(s.n_random_starts):
-        dz = s.perturbation * rng.standard_normal(z0.size)
-        dz[layout.ip:] *= 0.2   # period and velocities: smaller kicks
-        starts.append((f"random {i + 1} (seed {s.seed})", z0 + dz))
-    if s.solver == "ipopt":
-        from .nlp_casadi import solve_ipopt
-        return solve_ipopt(problem, layout, starts, fixed_period=fixed_period,
-                           feasibility_tol=min(feasibility_tol, 1e-6))
-    best, rows = None, []
-    for name, zs in starts:
-        t0 = _time.perf_counter()
-        try:
-            sol, ev = _slsqp(problem, layout, zs, fixed_period, feasibility_tol)
-        except (ValueError, FloatingPointError, ZeroDivisionError) as exc:
-            rows.append({"start": name, "speed": float("nan"), "feasible": False, "iterations": 0,
-                         "message": f"failed: {exc}", "seconds": _time.perf_counter() - t0})
-            continue
-        viol = _violation(ev)
-        feasible = bool(viol <= feasibility_tol and np.isfinite(ev.speed))
-        rows.append({"start": name, "speed": float(ev.speed), "feasible": feasible,
-                     "iterations": int(sol.nit), "message": str(sol.message),
-                     "violation_scaled": viol, "seconds": _time.perf_counter() - t0})
-        if feasible and (best is None or ev.speed > best[1].speed + 1e-12):
-            best = (sol, ev)
-    if best is None:
-        raise SkatesimError(
-            "the optimiser found no technique satisfying all limits from any start "
-            f"({'; '.join(r['start'] + ': ' + r['message'] for r in rows)}); relax the limits "
-            "(power_avg, leg_max, force-velocity) or start from another trial")
-    sol, ev = best
-    pattern, V = layout.unpack(sol.x)
-    return SolveResult(pattern=pattern, velocity=V[0].copy(), speed=float(ev.speed), evaluation=ev,
-                       success=bool(sol.success), message=str(sol.message), starts=rows,
-                       seconds=_time.perf_counter() - t_start, z=sol.x.copy())
-
-
 def node_velocities(problem: OptimalProblem, pattern: FourierPattern, v0) -> np.ndarray:
     """Velocities at the shooting nodes by one forward integration from ``v0``."""
     s = problem.settings
     t = stroke_grid(pattern, s.n_steps)
-    res = simulate(pattern.inputs(t, [0.0, 0.0, v0[0], v0[1]]), problem.params, initial="given")
+    res = simulate(pattern.inputs(t, [0.0, 0.0, v0[0], v0[1]]), problem.params)
     per = s.n_steps // s.n_intervals
     idx = np.arange(s.n_intervals) * per
     return np.column_stack([res.columns["body_vx"][idx], res.columns["body_vy"][idx]])

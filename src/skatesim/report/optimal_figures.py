@@ -1,8 +1,11 @@
 """Figures of the optimal technique (matplotlib ``Figure`` without pyplot, headless).
 
-Inputs are results DataFrames of ``three_mass_2d.simulate`` (``time``,
-``u_l``, ``v_l``, ``skate_l_steer``, ``body_x``, ``body_y``,
-``skate_*_force_lateral``, ``leg_power_*``) and sweep rows (dicts).
+Inputs are results tables of the re-simulated optimum and of the initial
+pattern (``OptimalResult.table`` and ``OptimalResult.initial.table``:
+``time``, ``u_l``, ``v_l``, ``skate_l_steer``, ``body_x``, ``body_y``,
+``skate_*_force_lateral``, ``leg_power_*``; the initial one may be None) and
+the power sweep (``OptimalResult.sweep`` or its rows, dicts).
+:mod:`skatesim.report.optimal` assembles them into the report.
 """
 
 from __future__ import annotations
@@ -33,6 +36,8 @@ def fig_path(opt, init) -> Figure:
     fig = Figure(figsize=(8, 3))
     ax = fig.subplots()
     for df, style, label in ((opt, "-", "optimal"), (init, "--", "initial")):
+        if df is None:
+            continue
         ax.plot(df["body_x"], df["body_y"], style, label=label)
         for s in ("l", "r"):
             on = df["active"].astype(str) == s
@@ -49,6 +54,8 @@ def fig_forces_power(opt, init) -> Figure:
     fig = Figure(figsize=(8, 5))
     a1, a2 = fig.subplots(2, 1, sharex=True)
     for df, style, label in ((opt, "-", "optimal"), (init, "--", "initial")):
+        if df is None:
+            continue
         F = df["skate_l_force_lateral"] + df["skate_r_force_lateral"]
         act = df["active"].astype(str).to_numpy()
         P = np.where(act == "l", df["leg_power_l"], df["leg_power_r"])
@@ -71,8 +78,11 @@ def fig_sweep(rows, stroke_time_bounds=None) -> Figure:
     "range of optimal techniques"). Bottom: lateral extension v_max (m) of the
     optimum and of the two extreme near-optimal techniques.
     ``stroke_time_bounds`` (s, s): drawn as dotted lines, so that a range
-    ending on a bound reads as "at least this wide".
+    ending on a bound reads as "at least this wide". ``rows``: a list of
+    dicts or a DataFrame (``OptimalResult.sweep``).
     """
+    if hasattr(rows, "to_dict"):
+        rows = rows.to_dict("records")
     fig = Figure(figsize=(8, 7.5))
     a1, a2, a3 = fig.subplots(3, 1, sharex=True)
     P = [r["power_avg"] for r in rows]
