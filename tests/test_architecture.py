@@ -92,8 +92,15 @@ def test_imports_point_down_the_layers():
 
 
 def _module_graph(module_level_only: bool):
+    """Module-level imports between modules; or every import (lazy too) between module groups.
+
+    Lazy imports inside one group (e.g. two modules of ``ski/`` that call each other's functions)
+    are not cycles of the package's structure; a lazy import from one group into another that
+    imports it back is.
+    """
     known = {_module_name(p): p for p in _files()}
-    graph = {m: set() for m in known}
+    group = (lambda m: m) if module_level_only else (lambda m: ".".join(m.split(".")[:2]))
+    graph = {group(m): set() for m in known}
     for m, p in known.items():
         for mod, _, top in _imports(p):
             if module_level_only and not top:
@@ -101,8 +108,9 @@ def _module_graph(module_level_only: bool):
             # "from pkg import name" may name a submodule or an attribute: keep what is a module.
             while mod and mod not in known:
                 mod = mod.rsplit(".", 1)[0] if "." in mod else ""
-            if mod and mod != m and not m.startswith(mod + "."):
-                graph[m].add(mod)
+            if mod and mod != m and not m.startswith(mod + ".") and group(mod) != group(m) \
+                    and mod != "skatesim":
+                graph[group(m)].add(group(mod))
     return graph
 
 

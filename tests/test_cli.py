@@ -8,9 +8,8 @@ import pandas as pd
 import pytest
 
 from skatesim.cli import main
-from skatesim.io.native import read_trial, write_trial
+from skatesim.io.native import write_trial
 from skatesim.models.three_mass_2d import ThreeMassParams
-from skatesim.virtual.examples import example_path
 from skatesim.virtual.skater import RIDERS, make_trial
 
 SPEC_COLUMNS = ["time", "body_x", "body_y", "body_vx", "body_vy", "body_ax", "body_ay",
@@ -90,8 +89,8 @@ def test_virtual_trial_with_known_truth(tmp_path):
 
 # --------------------------------------------------------------------------- bad input
 @pytest.fixture(scope="module")
-def example_frame():
-    trial = read_trial(example_path("speed-skating-straight"))
+def example_frame(example_trial):
+    trial = example_trial("speed-skating-straight")  # session-cached (conftest.py)
     return trial.to_pandas(), dict(trial.metadata)
 
 

@@ -177,7 +177,7 @@ def test_force_drop_waits_for_the_other_skate_to_carry_load():
 def test_force_drop_ignores_mid_stroke_dip():
     t = np.round(np.arange(0.3, 4.0, DT), 10)
     fl, fr = _forces(t, [0.0, 1.6, 3.2], [0.8, 2.4])
-    # the "small force drop" in mid-stroke (seed 000, section 5)
+    # the "small force drop" in mid-stroke (Schwab et al., section 5)
     def dip(x, starts):
         out = np.ones_like(x)
         for a in starts:
@@ -200,7 +200,7 @@ def test_equal_force_known_instants():
     s = switches_from_equal_force(t, fl, fr)
     g = lambda x: 800.0 * np.sin(np.pi * x / D) ** 2 - 1100.0 * np.sin(np.pi * (x - 0.8) / D) ** 2
     assert s.times[0] == pytest.approx(brentq(g, 0.81, 1.19), abs=1e-3)
-    # force drop (seed 000) switches later than equal force (seed 001)
+    # force drop (Schwab et al.) switches later than equal force (van der Kruk et al.)
     assert np.all(switches_from_force_drop(t, fl, fr).times > s.times)
 
 

@@ -1,4 +1,4 @@
-"""Tests of the linear-plus-Fourier parametrisation (seed 000, eq. 16)."""
+"""Tests of the linear-plus-Fourier parametrisation (Schwab et al., eq. 16)."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""Physics and numerics of the seed 002 force-estimation core (skatesim.grf)."""
+"""Physics and numerics of the Zhu et al. force-estimation core (skatesim.grf)."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""Leg extension (eq. 30 of seed 000 in the project frame: x forward, y LEFT) and its jets."""
+"""Leg extension (eq. 30 of Schwab et al. in the project frame: x forward, y LEFT) and its jets."""
 
 from __future__ import annotations
 

@@ -4,7 +4,7 @@ A sled on a frictionless incline of angle ``a`` (prismatic joint to the
 ground) accelerates at ``g sin(a)`` along the slope, and the joint pushes
 with ``m g cos(a)`` along the incline normal. A slider on a rail whose
 orientation is fixed by ZXZ angles at their singular value ``phi2 = 0`` (the
-ski of seed 003) is solvable although the rail's mass matrix is singular.
+ski of Bruzzo et al. 2013) is solvable although the rail's mass matrix is singular.
 """
 
 from __future__ import annotations

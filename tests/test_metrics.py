@@ -1,4 +1,4 @@
-"""Tests of the error measures of seed 000, appendix 8.3."""
+"""Tests of the error measures of Schwab et al., appendix 8.3."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,9 @@
-"""C3D reading (skatesim.io.c3d) against the real third-party samples, and its errors."""
+"""C3D reading (skatesim.io.c3d) against the real third-party samples, and its errors.
+
+Each test of a real sample (``real_sample``, read from ../shared/data/mocap_samples) has a
+twin on the project's own fixture files in tests/data (made by tests/data/make_fixtures.py),
+which runs everywhere; the real-sample test is skipped, with the reason, only where the
+samples are absent (e.g. CI's clone)."""
 
 from __future__ import annotations
 
@@ -15,6 +20,7 @@ from skatesim.errors import (MissingSignalError, ParameterError, SkatesimError, 
                              UnitsError)
 
 SAMPLES = Path(__file__).resolve().parents[2] / "shared" / "data" / "mocap_samples"
+DATA = Path(__file__).resolve().parent / "data"
 
 pytest.importorskip("ezc3d", reason="ezc3d is not installed (pip install 'ezc3d>=1.7,<1.8')")
 
@@ -25,12 +31,18 @@ SAMPLE01 = ["Sample01_Eb015pi.c3d", "Sample01_Eb015pr.c3d", "Sample01_Eb015vi.c3
             "Sample01_Eb015vr.c3d"]
 
 
+WALK = ["walk_pc_int.c3d", "walk_pc_real.c3d", "walk_dec_int.c3d", "walk_dec_real.c3d"]
+
+
 def sample(name: str) -> Path:
-    if not SAMPLES.is_dir():
-        pytest.skip(f"third-party samples folder {SAMPLES} is absent (fresh clone elsewhere)")
-    p = SAMPLES / name
-    if not p.is_file():
-        pytest.skip(f"third-party sample {p} is absent")
+    """A third-party sample; only for tests marked ``real_sample`` (skipped when absent)."""
+    return SAMPLES / name
+
+
+def fixture(name: str) -> Path:
+    """A fixture file of tests/data (always there)."""
+    p = DATA / name
+    assert p.is_file(), f"{p} is missing: run python tests/data/make_fixtures.py"
     return p
 
 
@@ -38,6 +50,8 @@ def test_samples_folder_resolves_beside_the_project():
     assert SAMPLES == Path(__file__).resolve().parents[1].parent / "shared" / "data" / "mocap_samples"
 
 
+@pytest.mark.real_sample(*SAMPLE01,
+                         twin="test_walk_four_processor_formats_give_the_same_points_in_metres")
 def test_sample01_four_processor_formats_give_the_same_points_in_metres():
     reads = [read_c3d(sample(n), fill_gaps=0.5) for n in SAMPLE01]
     ref_trial, ref_analog, ref_info = reads[0]
@@ -55,6 +69,7 @@ def test_sample01_four_processor_formats_give_the_same_points_in_metres():
         assert [e["label"] for e in info["events"]] == ["RIC", "RHS", "RTO"]
 
 
+@pytest.mark.real_sample(*SAMPLE01, twin="test_walk_raw_points_agree_including_invalid_frames")
 def test_sample01_raw_points_agree_including_invalid_frames():
     import ezc3d
 
@@ -64,6 +79,8 @@ def test_sample01_raw_points_agree_including_invalid_frames():
         np.testing.assert_allclose(p, pts[0], atol=1e-4, equal_nan=True)
 
 
+@pytest.mark.real_sample(SAMPLE01[0],
+                         twin="test_walk_invalid_points_are_reported_and_dropped_or_refused")
 def test_invalid_points_are_reported_and_dropped_or_refused():
     trial, _, info = read_c3d(sample(SAMPLE01[0]))
     assert info["invalid_points"]["LFT1"] == 30
@@ -73,6 +90,8 @@ def test_invalid_points_are_reported_and_dropped_or_refused():
         read_c3d(sample(SAMPLE01[0]), on_gaps="error")
 
 
+@pytest.mark.real_sample("Sample01_Eb015pi.c3d",
+                         twin="test_walk_ezc3d_applies_analog_scale_offset_and_gen_scale")
 def test_ezc3d_applies_analog_scale_offset_and_gen_scale():
     """First analog sub-frame of the PC integer file decoded by hand equals ezc3d's value."""
     import ezc3d
@@ -97,6 +116,8 @@ def test_ezc3d_applies_analog_scale_offset_and_gen_scale():
     np.testing.assert_allclose(np.diff(analog["time"].to_numpy()), 1 / 200.0)
 
 
+@pytest.mark.real_sample("Sample02_sgi_int.c3d", "Sample02_sgi_real.c3d",
+                         twin="test_walk_sgi_files_are_refused_with_a_clear_message")
 @pytest.mark.parametrize("name", ["Sample02_sgi_int.c3d", "Sample02_sgi_real.c3d"])
 def test_sgi_files_are_refused_with_a_clear_message(name):
     path = sample(name)
@@ -107,6 +128,8 @@ def test_sgi_files_are_refused_with_a_clear_message(name):
     assert "PC (Intel) or DEC" in msg
 
 
+@pytest.mark.real_sample("Sample02_dec_int.c3d", "Sample02_dec_real.c3d", "Sample02_pc_int.c3d",
+                         "Sample02_pc_real.c3d", twin="test_walk_readable_formats")
 @pytest.mark.parametrize("name", ["Sample02_dec_int.c3d", "Sample02_dec_real.c3d",
                                   "Sample02_pc_int.c3d", "Sample02_pc_real.c3d"])
 def test_sample02_readable_formats(name):
@@ -118,6 +141,7 @@ def test_sample02_readable_formats(name):
         np.testing.assert_allclose(trial[c], ref[c], atol=1e-3)
 
 
+@pytest.mark.real_sample("ezc3d_Qualisys.c3d", twin="test_lab_points_analogs_rates_and_events")
 def test_qualisys_points_analogs_rates_and_events():
     trial, analog, info = read_c3d(sample("ezc3d_Qualisys.c3d"))
     assert info["n_points"] == 55 and info["point_rate"] == 200.0 and info["n_frames"] == 340
@@ -134,6 +158,7 @@ def test_qualisys_points_analogs_rates_and_events():
     assert "frame" not in trial.metadata  # the file's axes are not claimed to be the project frame
 
 
+@pytest.mark.real_sample("ezc3d_FP_Type3.c3d", twin="test_forceplate_fixture_analog_channels")
 def test_force_platform_file_analog_channels():
     trial, analog, info = read_c3d(sample("ezc3d_FP_Type3.c3d"))
     assert info["analog_rate"] == 1000.0 and info["point_rate"] == 250.0
@@ -142,6 +167,7 @@ def test_force_platform_file_analog_channels():
     assert np.all(np.isfinite(analog.to_numpy()))
 
 
+@pytest.mark.real_sample("ezc3d_Qualisys.c3d", twin="test_lab_frame_conversion_and_mapping")
 def test_frame_conversion_and_mapping():
     path = sample("ezc3d_Qualisys.c3d")
     ref, _, _ = read_c3d(path)
@@ -159,6 +185,7 @@ def test_frame_conversion_and_mapping():
         read_c3d(path, mapping={"RKNE": "r_knee"})
 
 
+@pytest.mark.real_sample("ezc3d_Qualisys.c3d", twin="test_lab_mapping_file_through_read_c3d")
 def test_mapping_file_through_read_c3d(tmp_path):
     m = tmp_path / "lab.csv"
     m.write_text("marker,landmark\n# pelvis\nL_IAS,l_asis\nR_IAS,r_asis\n")
@@ -166,25 +193,156 @@ def test_mapping_file_through_read_c3d(tmp_path):
     assert info["landmarks"][0] == "l_asis" and "r_asis_x" in trial
 
 
+# -------------------------------------------- twins on the fixture files (always run)
+def test_walk_four_processor_formats_give_the_same_points_in_metres():
+    reads = [read_c3d(fixture(n), fill_gaps=0.5) for n in WALK]
+    ref_trial, ref_analog, ref_info = reads[0]
+    assert ref_info["point_units"] == "mm" and ref_info["point_rate"] == 50.0
+    assert ref_info["n_points"] == 5 and ref_info["n_frames"] == 30
+    assert ref_trial.metadata["conversions"][0] == "position: mm -> m (x 0.001)"
+    # metres: a foot marker is within a lab of a few metres, not thousands
+    assert np.max(np.abs(ref_trial.to_pandas().drop(columns="time").to_numpy())) < 5.0
+    for (trial, analog, info), name in zip(reads[1:], WALK[1:]):
+        assert trial.columns == ref_trial.columns, name
+        assert info["invalid_points"] == ref_info["invalid_points"], name
+        for c in trial.columns:
+            np.testing.assert_allclose(trial[c], ref_trial[c], atol=1e-4, err_msg=f"{name} {c}")
+        np.testing.assert_allclose(analog.to_numpy(), ref_analog.to_numpy(), atol=1e-3, rtol=1e-5)
+        assert [e["label"] for e in info["events"]] == ["RIC", "RHS", "RTO"]
+
+
+def test_walk_raw_points_agree_including_invalid_frames():
+    import ezc3d
+
+    pts = [ezc3d.c3d(str(fixture(n)))["data"]["points"][:3] * 0.001 for n in WALK]
+    assert np.isnan(pts[0]).any()
+    for p in pts[1:]:
+        np.testing.assert_array_equal(np.isnan(p), np.isnan(pts[0]))
+        np.testing.assert_allclose(p, pts[0], atol=1e-4, equal_nan=True)
+
+
+def test_walk_invalid_points_are_reported_and_dropped_or_refused():
+    trial, _, info = read_c3d(fixture(WALK[0]))
+    assert info["invalid_points"]["LFT1"] == 3
+    assert "LFT1" in info["dropped_points"] and "lft1_x" not in trial
+    assert any("left out" in w for w in trial.metadata["warnings"])
+    with pytest.raises(TrialFormatError, match=r"walk_pc_int\.c3d.*'LFT1'.*fill_gaps"):
+        read_c3d(fixture(WALK[0]), on_gaps="error")
+
+
+def test_walk_ezc3d_applies_analog_scale_offset_and_gen_scale():
+    """First analog sub-frame of the PC integer fixture decoded by hand equals ezc3d's value."""
+    import ezc3d
+
+    path = fixture("walk_pc_int.c3d")
+    raw = path.read_bytes()
+    head = struct.unpack("<256H", raw[:512])
+    n_points, start = head[1], head[8]
+    off = (start - 1) * 512 + n_points * 4 * 2
+    words = np.frombuffer(raw[off:off + 16], "<i2").astype(float)
+    c = ezc3d.c3d(str(path))
+    a = c["parameters"]["ANALOG"]
+    expect = ((words - a["OFFSET"]["value"][:8]) * a["SCALE"]["value"][:8]
+              * a["GEN_SCALE"]["value"][0])
+    assert np.all(expect != 0.0)
+    np.testing.assert_allclose(c["data"]["analogs"][0, :8, 0], expect, rtol=1e-6)
+    # and read_c3d adds only the unit conversion (ntmm -> N m)
+    _, analog, info = read_c3d(path)
+    np.testing.assert_allclose(analog["fz1"].iloc[0], expect[2], rtol=1e-6)
+    np.testing.assert_allclose(analog["mx1"].iloc[0], expect[3] * 0.001, rtol=1e-6)
+    assert info["analog_units"][:6] == ["N", "N", "N", "N m", "N m", "N m"]
+    assert info["analog_rate"] == 200.0 and len(analog) == 4 * 30
+    np.testing.assert_allclose(np.diff(analog["time"].to_numpy()), 1 / 200.0)
+
+
+@pytest.mark.parametrize("name", ["walk_sgi_int.c3d", "walk_sgi_real.c3d"])
+def test_walk_sgi_files_are_refused_with_a_clear_message(name):
+    path = fixture(name)
+    with pytest.raises(TrialFormatError) as err:
+        read_c3d(path)
+    msg = str(err.value)
+    assert str(path) in msg and "SGI/MIPS" in msg and "not support" in msg
+    assert "PC (Intel) or DEC" in msg
+
+
+@pytest.mark.parametrize("name", WALK)
+def test_walk_readable_formats(name):
+    trial, analog, info = read_c3d(fixture(name), fill_gaps=0.5)
+    assert info["n_points"] == 5 and info["point_rate"] == 50.0 and info["point_units"] == "mm"
+    ref, _, _ = read_c3d(fixture("walk_pc_real.c3d"), fill_gaps=0.5)
+    assert trial.columns == ref.columns
+    for c in trial.columns:
+        np.testing.assert_allclose(trial[c], ref[c], atol=1e-3)
+
+
+def test_lab_points_analogs_rates_and_events():
+    trial, analog, info = read_c3d(fixture("lab_qualisys.c3d"))
+    assert info["n_points"] == 6 and info["point_rate"] == 200.0 and info["n_frames"] == 20
+    assert info["analog_rate"] == 2000.0 and len(info["analog_labels"]) == 8
+    assert analog.shape == (200, 9) and list(analog.columns[:2]) == ["time", "fp1_fx"]
+    assert info["first_frame"] == 704
+    np.testing.assert_allclose(trial.time[0], 704 / 200.0)
+    np.testing.assert_allclose(analog["time"].iloc[0], trial.time[0])
+    assert [e["label"] for e in info["events"]] == ["LHS", "RTO", "RHS", "LTO"]
+    assert [e["context"] for e in info["events"]] == ["Left", "Right", "Right", "Left"]
+    times = [e["time"] for e in info["events"]]
+    assert trial.time[0] <= min(times) and max(times) <= trial.time[-1]
+    assert "l_ias_x" in trial and trial.metadata["markers"]["L_IAS"] == "l_ias"
+    assert info["frame"].startswith("file axes, not converted")
+    assert "frame" not in trial.metadata  # the file's axes are not claimed to be the project frame
+
+
+def test_forceplate_fixture_analog_channels():
+    trial, analog, info = read_c3d(fixture("forceplate.c3d"))
+    assert info["analog_rate"] == 1000.0 and info["point_rate"] == 250.0
+    assert analog.shape == (8, 17) and set(info["analog_units"]) == {"N"}
+    assert trial.n_samples == 2
+    assert np.all(np.isfinite(analog.to_numpy()))
+
+
+def test_lab_frame_conversion_and_mapping():
+    path = fixture("lab_qualisys.c3d")
+    ref, _, _ = read_c3d(path)
+    conv, _, info = read_c3d(path, frame="x=-y,y=x,z=z",
+                             mapping={"L_IAS": "l_asis", "r_ias": "r_asis"})
+    np.testing.assert_allclose(conv["l_asis_x"], -ref["l_ias_y"])
+    np.testing.assert_allclose(conv["l_asis_y"], ref["l_ias_x"])
+    assert "r_asis_z" in conv and conv.metadata["frame"] == "x forward, y left, z up"
+    assert any(c.startswith("frame:") for c in info["conversions"])
+    with pytest.raises(ParameterError, match="reflection"):
+        frame_matrix("x=y,y=x,z=z")
+    with pytest.raises(ParameterError, match="unknown frame"):
+        read_c3d(path, frame="sideways")
+    with pytest.raises(ParameterError, match=r"lab_qualisys\.c3d.*'RKNE'.*does not have"):
+        read_c3d(path, mapping={"RKNE": "r_knee"})
+
+
+def test_lab_mapping_file_through_read_c3d(tmp_path):
+    m = tmp_path / "lab.csv"
+    m.write_text("marker,landmark\n# pelvis\nL_IAS,l_asis\nR_IAS,r_asis\n")
+    trial, _, info = read_c3d(fixture("lab_qualisys.c3d"), mapping=m)
+    assert info["landmarks"][0] == "l_asis" and "r_asis_x" in trial
+
+
 # ------------------------------------------------------------- synthetic errors
 def _fake(monkeypatch, mutate):
     import ezc3d
 
-    real = ezc3d.c3d(str(sample("ezc3d_FP_Type3.c3d")))
+    real = ezc3d.c3d(str(fixture("forceplate.c3d")))
     d = {"header": copy.deepcopy(dict(real["header"])),
          "parameters": copy.deepcopy(dict(real["parameters"])),
          "data": {k: np.array(v) if not isinstance(v, dict) else v for k, v in real["data"].items()}}
     mutate(d)
     fake = types.SimpleNamespace(c3d=lambda p: d, __version__="1.7.x")
     monkeypatch.setattr("skatesim.io.c3d._import_ezc3d", lambda where: fake)
-    return sample("ezc3d_FP_Type3.c3d")
+    return fixture("forceplate.c3d")
 
 
 def test_unknown_point_units(monkeypatch):
     def mut(d):
         d["parameters"]["POINT"]["UNITS"]["value"] = ["inch"]
     path = _fake(monkeypatch, mut)
-    with pytest.raises(UnitsError, match=r"ezc3d_FP_Type3\.c3d.*POINT:UNITS is 'inch'.*units='mm'"):
+    with pytest.raises(UnitsError, match=r"forceplate\.c3d.*POINT:UNITS is 'inch'.*units='mm'"):
         read_c3d(path)
     trial, _, info = read_c3d(path, units="mm")
     assert info["point_units"] == "mm"
@@ -194,7 +352,7 @@ def test_mismatched_rates(monkeypatch):
     def mut(d):
         d["parameters"]["ANALOG"]["RATE"]["value"] = np.array([900.0])
     path = _fake(monkeypatch, mut)
-    with pytest.raises(TrialFormatError, match=r"ezc3d_FP_Type3\.c3d: mismatched rates.*900"):
+    with pytest.raises(TrialFormatError, match=r"forceplate\.c3d: mismatched rates.*900"):
         read_c3d(path)
 
 
@@ -208,14 +366,14 @@ def test_point_rate_disagrees_with_header(monkeypatch):
 def test_missing_point_group(monkeypatch):
     def mut(d):
         del d["parameters"]["POINT"]
-    with pytest.raises(TrialFormatError, match=r"ezc3d_FP_Type3\.c3d: .*no POINT group"):
+    with pytest.raises(TrialFormatError, match=r"forceplate\.c3d: .*no POINT group"):
         read_c3d(_fake(monkeypatch, mut))
 
 
 def test_missing_ezc3d_gives_install_hint(monkeypatch):
     monkeypatch.setitem(sys.modules, "ezc3d", None)  # makes `import ezc3d` raise ImportError
     with pytest.raises(SkatesimError, match=r"pip install \"ezc3d>=1.7,<1.8\""):
-        read_c3d(sample("ezc3d_FP_Type3.c3d"))
+        read_c3d(fixture("forceplate.c3d"))
 
 
 def test_importing_skatesim_io_does_not_import_ezc3d():

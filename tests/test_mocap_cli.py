@@ -1,4 +1,5 @@
-"""skatesim info / convert on real files from other labs (skipped when they are absent)."""
+"""skatesim info / convert on real files from other labs (``real_sample``: skipped, with the
+reason, where they are absent) and on the project's fixture files in tests/data (always)."""
 
 from pathlib import Path
 
@@ -9,10 +10,10 @@ from skatesim.cli import main
 from skatesim.io.native import read_trial
 
 SAMPLES = Path(__file__).resolve().parents[2] / "shared" / "data" / "mocap_samples"
-needs = pytest.mark.skipif(not SAMPLES.is_dir(), reason=f"third-party sample files not found at {SAMPLES}")
+DATA = Path(__file__).resolve().parent / "data"
 
 
-@needs
+@pytest.mark.real_sample("Sample01_Eb015pr.c3d", twin="test_info_and_convert_c3d_fixture")
 def test_info_and_convert_c3d(tmp_path, capsys):
     assert main(["info", str(SAMPLES / "Sample01_Eb015pr.c3d")]) == 0
     out = capsys.readouterr().out
@@ -26,8 +27,20 @@ def test_info_and_convert_c3d(tmp_path, capsys):
     assert (tmp_path / "s1.analog.csv").exists()
 
 
-@needs
+def test_info_and_convert_c3d_fixture(tmp_path, capsys):
+    assert main(["info", str(DATA / "walk_pc_real.c3d")]) == 0
+    out = capsys.readouterr().out
+    assert "5 at 50 Hz" in out and "8 channels at 200 Hz" in out
+    assert main(["convert", str(DATA / "walk_pc_real.c3d"), "--out", str(tmp_path / "s1.csv")]) == 0
+    tr = read_trial(tmp_path / "s1.csv")
+    assert tr.sample_rate == pytest.approx(50.0)
+    # points in metres: the walker's markers lie within a few metres of the origin
+    xyz = np.stack([tr[c] for c in tr.columns if c.endswith(("_x", "_y", "_z"))])
+    assert 0.05 < np.max(np.abs(xyz)) < 10.0
+    assert (tmp_path / "s1.analog.csv").exists()
+
+
 def test_unsupported_c3d_is_refused_without_output(tmp_path, capsys):
-    assert main(["convert", str(SAMPLES / "Sample02_sgi_real.c3d"), "--out", str(tmp_path / "x" / "s.csv")]) == 2
+    assert main(["convert", str(DATA / "walk_sgi_real.c3d"), "--out", str(tmp_path / "x" / "s.csv")]) == 2
     assert "SGI/MIPS" in capsys.readouterr().err
     assert not (tmp_path / "x" / "s.csv").exists()

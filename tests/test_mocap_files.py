@@ -1,4 +1,7 @@
-"""skatesim.io.mocap: file_info / format_info for every format, .mot reading, convert."""
+"""skatesim.io.mocap: file_info / format_info for every format, .mot reading, convert.
+
+Tests of third-party samples (``real_sample``, ../shared/data/mocap_samples) each have a twin on
+the project's fixture files in tests/data, which runs everywhere."""
 
 from __future__ import annotations
 
@@ -14,15 +17,19 @@ from skatesim.io import read_trial
 from skatesim.io.mocap import convert, file_info, format_info, read_mot
 
 SAMPLES = Path(__file__).resolve().parents[2] / "shared" / "data" / "mocap_samples"
+DATA = Path(__file__).resolve().parent / "data"
 EXAMPLES = Path(skatesim.__file__).resolve().parent / "data" / "examples"
 
 
 def sample(name: str) -> Path:
-    if not SAMPLES.is_dir():
-        pytest.skip(f"third-party samples folder {SAMPLES} is absent (fresh clone elsewhere)")
-    p = SAMPLES / name
-    if not p.is_file():
-        pytest.skip(f"third-party sample {p} is absent")
+    """A third-party sample; only for tests marked ``real_sample`` (skipped when absent)."""
+    return SAMPLES / name
+
+
+def fixture(name: str) -> Path:
+    """A fixture file of tests/data (always there)."""
+    p = DATA / name
+    assert p.is_file(), f"{p} is missing: run python tests/data/make_fixtures.py"
     return p
 
 
@@ -30,6 +37,7 @@ def needs_ezc3d():
     pytest.importorskip("ezc3d", reason="ezc3d is not installed (pip install 'ezc3d>=1.7,<1.8')")
 
 
+@pytest.mark.real_sample("Sample01_Eb015pi.c3d", twin="test_info_c3d_text_of_the_fixture")
 def test_info_c3d_text():
     needs_ezc3d()
     info = file_info(sample("Sample01_Eb015pi.c3d"))
@@ -40,6 +48,17 @@ def test_info_c3d_text():
     assert "events:    3: RIC 2.72 s" in text and "LFT1 (30)" in text
 
 
+def test_info_c3d_text_of_the_fixture():
+    needs_ezc3d()
+    info = file_info(fixture("walk_pc_int.c3d"))
+    text = format_info(info)
+    assert "walk_pc_int.c3d (C3D)" in text
+    assert "5 at 50 Hz, 30 frames" in text and "mm (converted to m)" in text
+    assert "8 channels at 200 Hz (4 per frame)" in text and "FX1 [N]" in text
+    assert "events:    3: RIC 0.12 s" in text and "LFT1 (3)" in text
+
+
+@pytest.mark.real_sample("pyomeca_markers.trc", twin="test_info_trc_of_the_fixture")
 def test_info_trc():
     info = file_info(sample("pyomeca_markers.trc"))
     assert info["format"] == "trc" and info["point_rate"] == 100.0
@@ -49,12 +68,37 @@ def test_info_trc():
     assert "51 at 100 Hz, 93 frames" in text and "NumFrames is 652" in text
 
 
+def test_info_trc_of_the_fixture():
+    info = file_info(fixture("markers_comma.trc"))
+    assert info["format"] == "trc" and info["point_rate"] == 100.0
+    assert info["n_points"] == 6 and info["point_units"] == "mm"
+    assert info["point_labels"][0] == "ASISl" and info["landmarks"][0] == "asisl"
+    text = format_info(info)
+    assert "6 at 100 Hz, 12 frames" in text and "NumFrames is 652" in text
+
+
+@pytest.mark.real_sample("pyomeca_inverse_kin.mot", twin="test_read_mot_and_info_of_the_fixture")
 def test_read_mot_and_info():
     path = sample("pyomeca_inverse_kin.mot")
     table, header = read_mot(path)
     assert list(table.columns[:3]) == ["time", "thorax_tilt", "thorax_list"]
     assert table.shape == (88, 26) and header["inDegrees"] == "yes"
     np.testing.assert_allclose(table["time"].iloc[[0, -1]], [1.56, 2.43])
+    assert table["thorax_tilt"].iloc[0] == pytest.approx(-27.90807185)
+    info = file_info(path)
+    assert info["format"] == "mot" and info["point_rate"] == pytest.approx(100.0)
+    assert info["coordinate_units"].startswith("deg")
+    assert "nRows is 250" in format_info(info)
+    with pytest.raises(TrialFormatError, match="not marker points"):
+        convert(path, "unused.csv")
+
+
+def test_read_mot_and_info_of_the_fixture():
+    path = fixture("inverse_kin.mot")
+    table, header = read_mot(path)
+    assert list(table.columns[:3]) == ["time", "thorax_tilt", "thorax_list"]
+    assert table.shape == (10, 8) and header["inDegrees"] == "yes"
+    np.testing.assert_allclose(table["time"].iloc[[0, -1]], [1.56, 1.65])
     assert table["thorax_tilt"].iloc[0] == pytest.approx(-27.90807185)
     info = file_info(path)
     assert info["format"] == "mot" and info["point_rate"] == pytest.approx(100.0)
@@ -93,6 +137,7 @@ def test_unsupported_suffix(tmp_path):
         file_info(p)
 
 
+@pytest.mark.real_sample("ezc3d_Qualisys.c3d", twin="test_convert_c3d_fixture_round_trips_through_read_trial")
 def test_convert_c3d_round_trips_through_read_trial(tmp_path):
     needs_ezc3d()
     path = sample("ezc3d_Qualisys.c3d")
@@ -116,10 +161,45 @@ def test_convert_c3d_round_trips_through_read_trial(tmp_path):
     np.testing.assert_array_equal(ana.to_numpy(), analog.to_numpy())
 
 
+def test_convert_c3d_fixture_round_trips_through_read_trial(tmp_path):
+    needs_ezc3d()
+    path = fixture("lab_qualisys.c3d")
+    out = tmp_path / "new" / "q.csv"
+    files = convert(path, out)
+    assert [f.name for f in files] == ["q.csv", "q.json", "q.analog.csv"]
+    assert sorted(p.name for p in out.parent.iterdir()) == ["q.analog.csv", "q.csv", "q.json"]
+    from skatesim.io.c3d import read_c3d
+
+    ref, analog, info = read_c3d(path)
+    back = read_trial(out)
+    assert back.columns == ref.columns
+    np.testing.assert_array_equal(back.time, ref.time)
+    for c in ref.columns:
+        np.testing.assert_array_equal(back[c], ref[c])
+    assert back.metadata["events"][0]["label"] == "LHS"
+    assert back.metadata["analog"]["file"] == "q.analog.csv"
+    assert back.metadata["analog"]["rate"] == 2000.0
+    ana = pd.read_csv(tmp_path / "new" / "q.analog.csv")
+    assert list(ana.columns) == list(analog.columns)
+    np.testing.assert_array_equal(ana.to_numpy(), analog.to_numpy())
+
+
+@pytest.mark.real_sample("pyomeca_markers.trc", twin="test_convert_trc_fixture_with_mapping_file")
 def test_convert_trc_with_mapping_file(tmp_path):
     m = tmp_path / "map.json"
     m.write_text('{"ASISl": "l_asis", "ASISr": "r_asis"}')
     files = convert(sample("pyomeca_markers.trc"), tmp_path / "m.csv", mapping=m)
+    assert [f.name for f in files] == ["m.csv", "m.json"]
+    back = read_trial(files[0])
+    assert back.columns[:6] == ["l_asis_x", "l_asis_y", "l_asis_z", "r_asis_x", "r_asis_y",
+                                "r_asis_z"]
+    assert abs(back["l_asis_x"][0] - 0.7337041) < 1e-9  # mm -> m, not rotated
+
+
+def test_convert_trc_fixture_with_mapping_file(tmp_path):
+    m = tmp_path / "map.json"
+    m.write_text('{"ASISl": "l_asis", "ASISr": "r_asis"}')
+    files = convert(fixture("markers_comma.trc"), tmp_path / "m.csv", mapping=m)
     assert [f.name for f in files] == ["m.csv", "m.json"]
     back = read_trial(files[0])
     assert back.columns[:6] == ["l_asis_x", "l_asis_y", "l_asis_z", "r_asis_x", "r_asis_y",
@@ -136,20 +216,20 @@ def test_convert_leaves_nothing_on_error(tmp_path, monkeypatch):
 
     monkeypatch.setattr("skatesim.io.mocap._analog_csv", boom)
     with pytest.raises(OSError, match="disk full"):
-        convert(sample("ezc3d_FP_Type3.c3d"), out)
+        convert(fixture("forceplate.c3d"), out)
     assert not (tmp_path / "deep").exists()
     # existing outputs are kept unchanged
     keep = tmp_path / "q.csv"
     keep.write_text("old")
     with pytest.raises(OSError):
-        convert(sample("ezc3d_FP_Type3.c3d"), keep)
+        convert(fixture("forceplate.c3d"), keep)
     assert keep.read_text() == "old" and sorted(p.name for p in tmp_path.iterdir()) == ["q.csv"]
 
 
 def test_convert_refused_file_writes_nothing(tmp_path):
     needs_ezc3d()
     with pytest.raises(TrialFormatError, match="SGI/MIPS"):
-        convert(sample("Sample02_sgi_int.c3d"), tmp_path / "s.csv")
+        convert(fixture("walk_sgi_int.c3d"), tmp_path / "s.csv")
     assert list(tmp_path.iterdir()) == []
 
 

@@ -1,4 +1,4 @@
-"""Tests of the physiology limits of seed 000 appendix 8.6 (eqs. 28-29)."""
+"""Tests of the physiology limits of Schwab et al. appendix 8.6 (eqs. 28-29)."""
 
 import math
 

@@ -3,15 +3,13 @@
 import numpy as np
 import pytest
 
-from skatesim.io.native import read_trial
 from skatesim.models.three_mass_2d import inputs_from, select_harmonics, stroke_pair_period
 from skatesim.signals.fourier import fit_polynomial_piecewise
-from skatesim.virtual.examples import example_path
 
 
 @pytest.fixture(scope="module")
-def example():
-    return read_trial(example_path("speed-skating-straight"))
+def example(example_trial):
+    return example_trial("speed-skating-straight")  # session-cached (conftest.py)
 
 
 @pytest.mark.parametrize("method, tol", [("contact", 0.006), ("force-drop", 0.02), ("equal-force", 0.02),

@@ -1,4 +1,4 @@
-"""Tests of the 15-segment model (seed 002 Table 5): masses, segment and body COM."""
+"""Tests of the 15-segment model (Zhu et al. Table 5): masses, segment and body COM."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""Leg sequence (seed 004 Fig. 17) and the animated GIF: axes, a valid multi-frame GIF, the report hook."""
+"""Leg sequence (Bruzzo et al. (Sports Engineering) Fig. 17) and the animated GIF: axes, a valid GIF, the report."""
 
 import os
 
@@ -102,9 +102,13 @@ def test_func_animation_saves_headless_with_the_stock_pillow_writer(single, tmp_
 
 
 def test_report_writes_the_sequence_and_embeds_the_animation(tmp_path):
-    from skatesim.ski import analyze_ski, write_ski_report
+    from skatesim.analysis import analyze
+    from skatesim.io.native import read_trial
+    from skatesim.report.ski import write_ski_report
+    from skatesim.virtual.examples import example_path
 
-    a = analyze_ski("ski-skating-bruzzo2013", model="ski-leg-forward", strides=2, h=1e-2)
+    a = analyze(read_trial(example_path("ski-skating-bruzzo2013")), model="ski-leg-forward", overrides={"strides": 2},
+                h=1e-2)
     for j in ("ankle", "knee", "hip"):          # the forward model writes the joints for the stick figure
         assert {f"{j}_x", f"{j}_y", f"{j}_z"} <= set(a.results.columns)
     shank = a.results[["knee_x", "knee_y", "knee_z"]].to_numpy() - a.results[["ankle_x", "ankle_y", "ankle_z"]].to_numpy()
@@ -115,4 +119,4 @@ def test_report_writes_the_sequence_and_embeds_the_animation(tmp_path):
     gif = tmp_path / "ski_animation.gif"
     assert gif.read_bytes()[:4] == b"GIF8" and gif.stat().st_size < 2_000_000
     html = (tmp_path / "report.html").read_text(encoding="utf-8")
-    assert "data:image/gif;base64," in html and "Leg sequence (seed 004 Fig. 17)" in html
+    assert "data:image/gif;base64," in html and "Leg sequence (Bruzzo et al. (Sports Engineering) Fig. 17)" in html

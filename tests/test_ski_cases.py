@@ -1,4 +1,5 @@
-"""The bundled paper cases: coefficients as published, the cos-first reading, the chosen body axes."""
+"""The bundled paper cases (Bruzzo et al. 2013, Bruzzo et al. (Sports Engineering)): coefficients as published,
+the cos-first reading, the chosen body axes."""
 
 import itertools
 import math
@@ -48,7 +49,7 @@ def test_case_parameters_are_table_values_and_valid():
     assert (p.mass, p.height, p.ski_weight, p.mu, p.air_density) == (80.0, 1.83, 24.0, 0.15, 1.316)
     assert (p.upper_leg_length, p.lower_leg_length, p.duration) == (0.4288, 0.4489, 0.55)
     assert p.skating_angle == pytest.approx(math.radians(16.5))
-    assert info["mu"]["source"].startswith("seed 004 Table 2")
+    assert info["mu"]["source"].startswith("Bruzzo et al. (Sports Engineering) Table 2")
     c13 = CASES["ski-skating-bruzzo2013"]
     q, _ = fwd.resolve_params(None, c13.parameters)
     assert (q.mass, q.upper_leg_length, q.lower_leg_length, q.phase_time, q.strides, q.initial_speed) == \

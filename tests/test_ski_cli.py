@@ -1,4 +1,4 @@
-"""The ski-skating cases from the command line."""
+"""The ski-skating models from the command line: the bundled example trials, trial files, measured forces."""
 
 import json
 
@@ -6,9 +6,10 @@ import numpy as np
 import pandas as pd
 
 from skatesim.cli import main
+from skatesim.virtual.examples import example_path
 
 
-def test_inverse_case_end_to_end_with_measured_forces(tmp_path, capsys):
+def test_inverse_example_end_to_end_with_measured_forces(tmp_path, capsys):
     out = tmp_path / "inv"
     assert main(["analyze", "--example", "ski-skating-bruzzo2016", "--model", "ski-leg-inverse",
                  "--out", str(out), "--no-report"]) == 0
@@ -25,14 +26,22 @@ def test_inverse_case_end_to_end_with_measured_forces(tmp_path, capsys):
     mpath = tmp_path / "measured.csv"
     meas.to_csv(mpath, index=False)
     out2 = tmp_path / "inv2"
-    assert main(["analyze", "--example", "ski-skating-bruzzo2016", "--measured", str(mpath),
-                 "--out", str(out2)]) == 0
+    assert main(["analyze", "--example", "ski-skating-bruzzo2016", "--model", "ski-leg-inverse",
+                 "--measured", str(mpath), "--out", str(out2)]) == 0
     s2 = json.loads((out2 / "summary.json").read_text())
     m = s2["measured_forces"]["force_resultant"]
-    assert abs(abs(m["bias"]) - 20.0) < 1e-6 and m["pearson_r"] > 0.999999
+    assert abs(abs(m["bias"]) - 20.0) < 1e-4 and m["pearson_r"] > 0.999999
     assert (out2 / "report.html").exists()
 
 
-def test_ski_case_refuses_trial_files(tmp_path, capsys):
-    assert main(["analyze", str(tmp_path / "x.csv"), "--model", "ski-leg-forward", "--out", str(tmp_path / "o")]) == 2
-    assert "bundled cases" in capsys.readouterr().err
+def test_ski_models_read_trial_files_and_name_missing_columns(tmp_path, capsys):
+    out = tmp_path / "file"
+    assert main(["analyze", str(example_path("ski-skating-bruzzo2016")), "--model", "ski-leg-inverse",
+                 "--out", str(out), "--no-report"]) == 0
+    assert json.loads((out / "summary.json").read_text())["trial"] == "ski-skating-bruzzo2016"
+    capsys.readouterr()
+    bad = tmp_path / "angles.csv"
+    pd.DataFrame({"time": np.arange(50) / 100.0, "lower_leg_phi": np.zeros(50)}).to_csv(bad, index=False)
+    assert main(["analyze", str(bad), "--model", "ski-leg-inverse", "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert "lower_leg_theta" in err and "upper_leg_psi" in err

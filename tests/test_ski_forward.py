@@ -1,4 +1,4 @@
-"""Model ski-leg-forward (seed 003): closed-form glide, momentum balance, touch-downs, mirror image."""
+"""Model ski-leg-forward (Bruzzo et al. 2013): closed-form glide, momentum balance, touch-downs, mirror image."""
 
 import dataclasses
 

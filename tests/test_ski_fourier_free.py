@@ -1,4 +1,5 @@
-"""Fourier fits with a free fundamental frequency (seed 003 eq. 19, seed 004 eq. 22) and agreement tools."""
+"""Fourier fits with a free fundamental frequency (Bruzzo et al. 2013 eq. 19, Bruzzo et al. (Sports Engineering)
+eq. 22) and agreement tools."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""Model ski-leg-inverse (seed 004): invariants, closed forms and the frame conversion."""
+"""Model ski-leg-inverse (Bruzzo et al., Sports Engineering): invariants, closed forms and the frame conversion."""
 
 import dataclasses
 

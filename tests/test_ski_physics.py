@@ -2,7 +2,7 @@
 
 * forward-inverse consistency: the three bodies of ``ski-leg-forward``
   with a *free* leg extension, driven by a known push-off force (a
-  force between lower and upper leg along the leg, seed 003's profile),
+  force between lower and upper leg along the leg, the profile of Bruzzo et al. 2013),
   produce a motion; its extension, sampled at 250 Hz like motion capture and
   fitted with a quintic spline, is prescribed to the same bodies without
   the force (the ``ski-leg-inverse`` approach: prescribe the motion, read

@@ -1,4 +1,4 @@
-"""Tests of stroke detection (seed 002, Fig. 14) on constructed signals."""
+"""Tests of stroke detection (Zhu et al., Fig. 14) on constructed signals."""
 
 import json
 

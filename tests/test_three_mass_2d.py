@@ -1,4 +1,4 @@
-"""Physics checks of the ``three-mass-2d`` model (seed 000) through its public API.
+"""Physics checks of the ``three-mass-2d`` model (Schwab et al.) through its public API.
 
 Every expected value is computed here from first principles (closed forms,
 Newton's second law, the work-energy theorem, RK4 theory, symmetry), using

@@ -1,4 +1,4 @@
-"""Checks of the sympy derivation of the three-mass model (seed 000, appendix 8.1/8.7).
+"""Checks of the sympy derivation of the three-mass model (Schwab et al., appendix 8.1/8.7).
 
 Everything here is in the paper frame (x forward, y to the RIGHT, both steer
 angles positive outward), like :mod:`skatesim.models.three_mass_equations`.
@@ -28,7 +28,7 @@ MASSES = np.array([(1 - ALPHA) * M_TOT, ALPHA * M_TOT / 2, ALPHA * M_TOT / 2])  
 
 
 def positions_eq30(q):
-    """Eq. 30 of seed 000 written out directly (paper frame), shape (6,)."""
+    """Eq. 30 of Schwab et al. written out directly (paper frame), shape (6,)."""
     xB, yB, uL, vL, thL, uR, vR, thR = q
     return np.array([
         xB, yB,

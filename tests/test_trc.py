@@ -9,9 +9,10 @@ from skatesim.errors import ParameterError, TrialFormatError, UnitsError
 from skatesim.io.trc import normalise_marker_name, read_trc
 from skatesim.kinematics.keypoints import keypoint_array
 
-SAMPLE = Path("/work/shared/data/mocap_samples/pyomeca_markers.trc")
-if not SAMPLE.exists():  # a clone elsewhere: ../shared/data from the project root
-    SAMPLE = Path(__file__).resolve().parents[2] / "shared" / "data" / "mocap_samples" / "pyomeca_markers.trc"
+# third-party sample (../shared/data from the project root; absent in a clone elsewhere) and the
+# project's own fixture with the same features (tests/data/make_fixtures.py)
+SAMPLE = Path(__file__).resolve().parents[2] / "shared" / "data" / "mocap_samples" / "pyomeca_markers.trc"
+FIXTURE = Path(__file__).resolve().parent / "data" / "markers_comma.trc"
 
 # two markers, 5 frames at 100 Hz; coordinates in the paper frame (x left, y up, z forward), mm
 ROWS = [
@@ -68,7 +69,7 @@ def test_reads_mm_in_the_paper_frame_into_metres_in_the_project_frame(tmp_path):
     m = tr.metadata
     assert m["sample_rate"] == pytest.approx(100.0) and m["mass"] == 80.0
     assert m["frame"] == "x forward, y left, z up"
-    assert "seed 002" in m["source_frame"]
+    assert "Zhu et al." in m["source_frame"]
     assert any(c.startswith("position: mm -> m") for c in m["conversions"])
     assert any("x = z_file, y = x_file, z = y_file" in c for c in m["conversions"])
     assert m["markers"] == {"R-Knee": "r_knee", "L Heel": "l_heel"}
@@ -150,9 +151,8 @@ def test_num_frames_mismatch_is_a_warning(tmp_path):
     assert "NumFrames is 9" in tr.metadata["warnings"][0]
 
 
+@pytest.mark.real_sample("pyomeca_markers.trc", twin="test_comma_separated_fixture_file")
 def test_pyomeca_sample_file():
-    if not SAMPLE.exists():
-        pytest.skip(f"third-party sample {SAMPLE} not available (../shared/data absent)")
     tr = read_trc(SAMPLE, frame="project")
     assert tr.n_samples == 93
     assert len(tr.columns) == 51 * 3
@@ -165,4 +165,21 @@ def test_pyomeca_sample_file():
     assert tr.time[-1] == pytest.approx(0.92)
     assert any("NumFrames is 652" in w for w in tr.metadata["warnings"])
     paper = read_trc(SAMPLE)  # default: paper frame
+    np.testing.assert_allclose(paper["asisl_x"], tr["asisl_z"])
+
+
+def test_comma_separated_fixture_file():
+    """Comma-separated, trailing empty cells, blank line after the header, NumFrames too large."""
+    tr = read_trc(FIXTURE, frame="project")
+    assert tr.n_samples == 12
+    assert len(tr.columns) == 6 * 3
+    assert tr.columns[:3] == ["asisl_x", "asisl_y", "asisl_z"]
+    assert "clav_ant_x" in tr and "boite_gauche_ext_z" in tr
+    assert tr.metadata["sample_rate"] == pytest.approx(100.0)
+    # first row: ASISl 733.7041, 80.9832, 191.8668 mm
+    np.testing.assert_allclose([tr["asisl_x"][0], tr["asisl_y"][0], tr["asisl_z"][0]],
+                               [0.7337041, 0.0809832, 0.1918668])
+    assert tr.time[-1] == pytest.approx(0.11)
+    assert any("NumFrames is 652" in w for w in tr.metadata["warnings"])
+    paper = read_trc(FIXTURE)  # default: paper frame
     np.testing.assert_allclose(paper["asisl_x"], tr["asisl_z"])

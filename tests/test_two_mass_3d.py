@@ -1,4 +1,4 @@
-"""Physics checks of the ``two-mass-3d`` model (seed 001, van der Kruk et al.).
+"""Physics checks of the ``two-mass-3d`` model (van der Kruk et al.).
 
 Two point masses: body B with ``m_B = (1 - eta) m`` and the active skate S
 with ``m_S = eta m`` (the inactive skate is massless); air drag on B only;
@@ -79,7 +79,7 @@ def test_newton_second_law_in_3d(virtual):
     assert set(active) == {"l", "r"}
     vB = np.array([c["body_vx"], c["body_vy"]])
     ma = mB * np.array([c["body_ax"], c["body_ay"]])
-    F = -p.k1 * np.hypot(*vB) * vB                      # all air drag on the body (seed 001)
+    F = -p.k1 * np.hypot(*vB) * vB                      # all air drag on the body (van der Kruk et al.)
     Fz = np.zeros(active.size)
     for side in SIDES:
         on = active == side
@@ -408,7 +408,7 @@ def test_paper_frame_round_trip_and_signs():
     fx, fy = to_paper_frame(*from_paper_frame(x, y))
     np.testing.assert_array_equal(fx, x)
     np.testing.assert_array_equal(fy, y)
-    # Seed 001: Y along the lane (forward), X across it; project y is to the LEFT, so X is to the right.
+    # van der Kruk et al.: Y along the lane (forward), X across it; project y is to the LEFT, so X is to the right.
     assert to_paper_frame(5.0, 0.0) == (pytest.approx(0.0), pytest.approx(5.0))
     X, Y = to_paper_frame(0.0, 1.0)                  # 1 m to the left
     assert float(X) == -1.0 and float(Y) == 0.0

@@ -180,7 +180,7 @@ def format_summary(summary: dict) -> str:
 
 
 def rider_table(analyses) -> pd.DataFrame:
-    """One row per trial, like seed 000 Tables 1-3: fitted parameters, E_j, R_j, J_min.
+    """One row per trial, like Schwab et al. Tables 1-3: fitted parameters, E_j, R_j, J_min.
 
     Columns: ``trial, mass, alpha, alpha_sd, k1, k1_sd, mu, J_min,
     mean_speed`` then ``E_<variable>`` and ``R_<variable>`` for the error
@@ -220,7 +220,7 @@ def write_table(analyses, out_dir, *, report: bool = True) -> list[Path]:
             links = "".join(f'<li><a href="{a.summary["trial"]}/report.html">{a.summary["trial"]}</a></li>'
                             for a in analyses)
             page = render_page("skatesim: several trials", [
-                ("Parameters and error measures per trial (seed 000 Tables 1-3)",
+                ("Parameters and error measures per trial (Schwab et al. Tables 1-3)",
                  table_html(cols, rows, [c != "trial" for c in cols])
                  + "<p>alpha, k1, mu: value and its uncertainty (1 SD) where fitted; E_j (eq. 23) in the "
                    "variable's unit squared, R_j (Table 3) in its unit, J_min (eq. 24) dimensionless.</p>"),

@@ -1,4 +1,4 @@
-"""Comparison of a model result with the trial's measured signals (seed 000 appendix 8.3).
+"""Comparison of a model result with the trial's measured signals (Schwab et al. appendix 8.3).
 
 One place decides which simulated and measured signals are paired, so the
 error measures of the summary and the objective of a parameter fit are the
@@ -52,7 +52,7 @@ def paired_variables(results, measured) -> tuple[dict, dict]:
     if have_normal:
         sim["normal"] = np.concatenate([np.asarray(results[f"skate_{s}_normal"], float) for s in "lr"])
         meas["normal"] = np.concatenate([np.asarray(measured[f"skate_{s}_normal"], float) for s in "lr"])
-    # Total ice force per skate (seed 001 Table 1 "F"), when the model gives it.
+    # Total ice force per skate (van der Kruk et al. Table 1 "F"), when the model gives it.
     if all(f"skate_{s}_force_total" in measured for s in "lr") and "skate_l_force_total" in results:
         sim["force"] = np.concatenate([np.asarray(results[f"skate_{s}_force_total"], float) for s in "lr"])
         meas["force"] = np.concatenate([np.asarray(measured[f"skate_{s}_force_total"], float) for s in "lr"])
@@ -60,7 +60,7 @@ def paired_variables(results, measured) -> tuple[dict, dict]:
 
 
 def table1(errors: dict) -> dict:
-    """Seed 001 Table 1 from :func:`error_measures`: RMSE, mean and SD of the error, J_min per variable."""
+    """van der Kruk et al. Table 1 from :func:`error_measures`: RMSE, mean and SD of the error, J_min per variable."""
     rows = {}
     for var in ("body_x", "body_y", "body_vx", "body_vy", "force"):
         m = errors["variables"].get(var)

@@ -1,4 +1,4 @@
-"""Error measures between simulated and measured signals (seed 000, appendix 8.3).
+"""Error measures between simulated and measured signals (Schwab et al., appendix 8.3).
 
 Notation (symbol -> code name): ``ỹ_ij -> sim[j][i]`` (simulated),
 ``y_ij -> meas[j][i]`` (measured), ``E_j -> mean_squared_error`` (eq. 23),
@@ -33,7 +33,7 @@ __all__ = [
     "error_table",
 ]
 
-#: Characteristic-value kinds of seed 000, appendix 8.3, keyed by the
+#: Characteristic-value kinds of Schwab et al., appendix 8.3, keyed by the
 #: project's signal names: peak-to-peak of body x and y position, mean forward
 #: velocity, peak-to-peak lateral velocity, peak measured normal force.
 SEED000_CHARACTERISTIC_KINDS: dict[str, str] = {
@@ -68,7 +68,7 @@ def _pair(sim, meas, what: str = "") -> tuple[np.ndarray, np.ndarray]:
 
 
 def mean_squared_error(sim, meas) -> float:
-    """Mean squared error ``E_j = (1/N) Σ (ỹ_i − y_i)²`` (seed 000, eq. 23).
+    """Mean squared error ``E_j = (1/N) Σ (ỹ_i − y_i)²`` (Schwab et al., eq. 23).
 
     Parameters
     ----------
@@ -90,7 +90,7 @@ def mean_squared_error(sim, meas) -> float:
 
 
 def mean_abs_residual(sim, meas) -> float:
-    """Mean absolute residual ``R_j = Σ |ỹ_i − y_i| / N`` (seed 000, Table 3).
+    """Mean absolute residual ``R_j = Σ |ỹ_i − y_i| / N`` (Schwab et al., Table 3).
 
     Parameters
     ----------
@@ -164,7 +164,7 @@ def pearson_r(a, b) -> float:
 
 
 def characteristic_value(meas, kind: str) -> float:
-    """Characteristic value ``ȳ_j`` of a measured signal (seed 000, appendix 8.3).
+    """Characteristic value ``ȳ_j`` of a measured signal (Schwab et al., appendix 8.3).
 
     Parameters
     ----------
@@ -250,7 +250,7 @@ def j_min(
     characteristic: Mapping[str, float],
     weights: Mapping[str, float] | None = None,
 ) -> float:
-    """Net dimensionless error ``J`` of seed 000, eq. 24 (dimensionless reading).
+    """Net dimensionless error ``J`` of Schwab et al., eq. 24 (dimensionless reading).
 
     .. math::
 
@@ -261,7 +261,7 @@ def j_min(
     dimensional (and mixing m, m/s and N); the paper states ``J_min`` is
     dimensionless, reasonably scaled and independent of the number of
     samples, so the denominator is read as ``Σ_j w_j``: ``J`` is the weighted
-    mean of the normalised errors ``E_j / ȳ_j²``. (Seed 000's Table 2
+    mean of the normalised errors ``E_j / ȳ_j²``. (Schwab et al.'s Table 2
     additionally divides by the number of variables; with equal weights that
     is already this mean.) Minimising it over parameters is unaffected by the
     reading choice when weights are fixed.
@@ -274,10 +274,10 @@ def j_min(
         ``meas[j]`` must have the same shape; NaN pairs are skipped.
     characteristic : mapping of str to float
         ``ȳ_j`` per variable, in that variable's units, > 0 (see
-        :func:`characteristic_value`; seed 000 uses peak-to-peak body x, y,
+        :func:`characteristic_value`; Schwab et al. uses peak-to-peak body x, y,
         mean forward velocity, peak-to-peak lateral velocity, peak normal force).
     weights : mapping of str to float, optional
-        ``w_j >= 0`` for every variable (seed 000: all 1, the default).
+        ``w_j >= 0`` for every variable (Schwab et al.: all 1, the default).
 
     Returns
     -------

@@ -1,6 +1,6 @@
-"""Physiological limits of a skater: seed 000 appendix 8.6 (eqs. 28-29).
+"""Physiological limits of a skater: Schwab et al. appendix 8.6 (eqs. 28-29).
 
-Seed 000 proposes three constraints for optimising a skater's coordination
+Schwab et al. proposes three constraints for optimising a skater's coordination
 pattern: the **leg length**, the **maximal (instantaneous) power** of a leg
 extension as a function of the extension velocity, and the **average
 power** of a stroke (eq. 28) against the skater's aerobic power. This module
@@ -51,18 +51,18 @@ __all__ = [
 
 #: Default curvature a/F0 of the Hill hyperbola, -. A generic assumption for
 #: human muscle (Hill 1938, Proc R Soc B 126:136-195; commonly quoted
-#: a/F0 ~ 0.25), not a value from seed 000 and not a leg-press fit.
+#: a/F0 ~ 0.25), not a value from Schwab et al. and not a leg-press fit.
 DEFAULT_CURVATURE = 0.25
 
 #: Unit, default and source of every limit (for the CLI and the summary).
 LIMIT_INFO = {
     "leg_length": {
         "unit": "m", "default": None,
-        "source": "user: maximal hip-ankle distance of the skater (seed 000 appendix 8.6 prints no value)",
+        "source": "user: maximal hip-ankle distance of the skater (Schwab et al. appendix 8.6 prints no value)",
     },
     "f0": {
         "unit": "N", "default": None,
-        "source": "user: maximal isometric single-leg extension force; seed 000 refers to leg-press "
+        "source": "user: maximal isometric single-leg extension force; Schwab et al. refers to leg-press "
                   "data of Vandervoort et al. that it does not print",
     },
     "vmax": {
@@ -72,7 +72,7 @@ LIMIT_INFO = {
     "curvature": {
         "unit": "-", "default": DEFAULT_CURVATURE,
         "source": "default: generic Hill-type assumption a/F0 = 0.25 for human muscle (Hill 1938); "
-                  "not from seed 000",
+                  "not from Schwab et al.",
     },
     "relation": {
         "unit": "-", "default": "hill",
@@ -83,7 +83,7 @@ LIMIT_INFO = {
     "power_avg_max": {
         "unit": "W", "default": None,
         "source": "user: aerobic (steady-state) mechanical power available for one leg's stroke, "
-                  "compared with eq. 28 per stroke (seed 000 appendix 8.6.2 prints no value)",
+                  "compared with eq. 28 per stroke (Schwab et al. appendix 8.6.2 prints no value)",
     },
 }
 
@@ -95,9 +95,9 @@ _positive = positive_number
 
 @dataclass(frozen=True)
 class ForceVelocity:
-    """Force-velocity relation of one leg extension (seed 000 appendix 8.6.1).
+    """Force-velocity relation of one leg extension (Schwab et al. appendix 8.6.1).
 
-    Seed 000 bases the maximal power of a single-leg extension on
+    Schwab et al. bases the maximal power of a single-leg extension on
     force-velocity data from leg-press results of Vandervoort et al., which
     it does not print; the power is force times extension velocity. The
     numbers therefore have to come from the user (a leg-press test of the
@@ -112,7 +112,7 @@ class ForceVelocity:
     curvature : float
         a/F0 of the Hill hyperbola ``(F + a)(v + b) = (F0 + a) b``, -.
         Default :data:`DEFAULT_CURVATURE` = 0.25: a generic assumption for
-        human muscle (Hill 1938), not from seed 000. Then ``b = (a/F0) vmax``
+        human muscle (Hill 1938), not from Schwab et al.. Then ``b = (a/F0) vmax``
         and ``F(v) = a (vmax - v) / (v + b)``. Ignored for ``relation="linear"``.
     relation : {"hill", "linear"}
         ``"hill"`` (default) or ``"linear"``: ``F(v) = F0 (1 - v/vmax)``, the
@@ -155,9 +155,9 @@ class ForceVelocity:
 
 @dataclass(frozen=True)
 class Limits:
-    """The physiology limits of seed 000 appendix 8.6; ``None`` = not checked.
+    """The physiology limits of Schwab et al. appendix 8.6; ``None`` = not checked.
 
-    No limit has a silent physical default: seed 000 prints no values, so
+    No limit has a silent physical default: Schwab et al. prints no values, so
     each must be given for the skater (only the shape parameters of the
     force-velocity relation have documented generic defaults, see
     :class:`ForceVelocity`).
@@ -426,7 +426,7 @@ def _where(row):
 
 
 def check_limits(results_df, strokes, limits: Limits, *, power: str = "eq29") -> tuple[dict, list[str]]:
-    """Check a result against the physiology limits of seed 000 appendix 8.6.
+    """Check a result against the physiology limits of Schwab et al. appendix 8.6.
 
     A limit is crossed when the value is strictly greater than it.
 

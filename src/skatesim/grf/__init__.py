@@ -1,4 +1,4 @@
-"""Skate-force estimation for the point-mass model of seed 002 (Zhu et al.).
+"""Skate-force estimation for the point-mass model of Zhu et al..
 
 One concept per module: skate geometry (:mod:`.blade`), force curves per
 stroke (:mod:`.curves`), air drag (:mod:`.drag`), the exact bounded

@@ -1,4 +1,4 @@
-"""Skate geometry of seed 002 (eqs. 6–8), rebuilt in the project frame.
+"""Skate geometry of Zhu et al. (eqs. 6–8), rebuilt in the project frame.
 
 The extracted text of eq. 7 is garbled (signs and layout, see DESIGN.md), so
 the matrix is built here from the geometry of Fig. 13 instead of retyped:

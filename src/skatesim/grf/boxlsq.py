@@ -1,4 +1,4 @@
-"""Exact bounded least squares for many small problems at once (seed 002, eqs. 13–14).
+"""Exact bounded least squares for many small problems at once (Zhu et al., eqs. 13–14).
 
 At every sample the force solve is ``min ½‖A x − b‖² + ½ε‖x − x_ref‖²``
 subject to ``lo <= x <= hi``, with ``A`` of shape (3, 4). The problems are

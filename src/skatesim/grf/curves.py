@@ -1,4 +1,4 @@
-"""Parametric skate-force curves per stroke (seed 002, eqs. 1–3, Fig. 11, Tables 3–4).
+"""Parametric skate-force curves per stroke (Zhu et al., eqs. 1–3, Fig. 11, Tables 3–4).
 
 A stroke of duration ``T`` carries one normal and one lateral force curve in
 units of body weight, ``F_p / mg = Scale * h(tau; t1, F1, t2, F2)`` with

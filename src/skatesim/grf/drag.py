@@ -1,4 +1,4 @@
-"""Air-drag laws for the point-mass model (seed 002, eq. 9).
+"""Air-drag laws for the point-mass model (Zhu et al., eq. 9).
 
 Eq. 9 cites van Ingen Schenau's (1982) regression of the drag on trunk and
 knee angle, body mass, height and altitude, but prints no formula, and the
@@ -22,14 +22,14 @@ __all__ = ["QuadraticDrag"]
 class QuadraticDrag:
     """``F = −k |v_x| v_x e_x``: quadratic drag on the forward speed only.
 
-    Seed 002's assumption 3 neglects the air in the lateral and vertical
+    Zhu et al.'s assumption 3 neglects the air in the lateral and vertical
     directions; still air is assumed (no wind).
 
     Parameters
     ----------
     k : float
         Drag factor ``0.5 rho C_d A`` (N s²/m²). The default 0.160 is rider 1
-        of seed 000 Table 1 (the Table's range is 0.112–0.299).
+        of Schwab et al. Table 1 (the Table's range is 0.112–0.299).
     """
 
     k: float = 0.160

@@ -1,4 +1,4 @@
-"""Multi-population genetic algorithm of seed 002 (Fig. 15, Table 6).
+"""Multi-population genetic algorithm of Zhu et al. (Fig. 15, Table 6).
 
 Table 6 lists the parameters of the MATLAB genetic-algorithm toolbox's
 multi-population scheme; this module implements that scheme for real-valued
@@ -39,7 +39,7 @@ __all__ = ["GASettings", "GAResult", "minimize"]
 
 @dataclass(frozen=True)
 class GASettings:
-    """Table 6 of seed 002 (defaults) plus the random seed.
+    """Table 6 of Zhu et al. (defaults) plus the random seed.
 
     Attributes
     ----------

@@ -1,4 +1,4 @@
-"""The point-mass kinetic model of seed 002 (eqs. 4–5, 11–12, 15–16).
+"""The point-mass kinetic model of Zhu et al. (eqs. 4–5, 11–12, 15–16).
 
 ``m a = A F + F_air(v) − m g e_z`` with ``A = T_blade − T_ice``
 (:func:`skatesim.grf.blade.blade_matrix`) and ``M = m I`` (eq. 5). Eq. 16's

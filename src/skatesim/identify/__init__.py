@@ -2,12 +2,12 @@
 
 Submodules:
 
-* :mod:`skatesim.identify.glide` — the glide test of seed 000 (appendix 8.5):
+* :mod:`skatesim.identify.glide` — the glide test of Schwab et al. (appendix 8.5):
   air-drag factor ``k1`` and ice friction ``mu`` from a recorded glide, by the
   paper's linear fit with an assumed split ``beta`` and by a direct fit of the
   glide ODE ``m v' = -(k1 v^2 + mu m g)``.
 * :mod:`skatesim.identify.fit` — model parameters by minimising ``J_min``
-  (seed 000, appendix 8.3); import it explicitly.
+  (Schwab et al., appendix 8.3); import it explicitly.
 
 Importing this package has no side effects (matplotlib is imported only
 when a figure is drawn).

@@ -1,4 +1,4 @@
-"""Fit model parameters to a trial by minimising J_min (seed 000 appendix 8.3).
+"""Fit model parameters to a trial by minimising J_min (Schwab et al. appendix 8.3).
 
 The paper minimises J_min (eq. 24) over alpha and k1 with MATLAB's fmincon
 (interior point). Here J_min is written as a sum of squares,

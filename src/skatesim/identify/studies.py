@@ -1,4 +1,4 @@
-"""Verification studies of seed 000 section 6: sensitivity (Fig. 8) and false data (Fig. 9).
+"""Verification studies of Schwab et al. section 6: sensitivity (Fig. 8) and false data (Fig. 9).
 
 Both reuse one set of pre-processed model inputs and evaluate J_min
 (:class:`skatesim.identify.fit.Objective`) many times.
@@ -78,7 +78,7 @@ def false_data(model, inputs, params, *, amplitudes=None, directions=("x", "y"),
     fit_names : sequence of str
         Parameters refitted for every A.
     period : float, optional
-        T in s; default the mean stroke time (seed 000 section 6.3).
+        T in s; default the mean stroke time (Schwab et al. section 6.3).
 
     Returns
     -------
@@ -102,7 +102,7 @@ def false_data(model, inputs, params, *, amplitudes=None, directions=("x", "y"),
 
 
 def fig_sensitivity(df: pd.DataFrame):
-    """Fig. 8 of seed 000: J_min against each parameter, nominal value marked."""
+    """Fig. 8 of Schwab et al.: J_min against each parameter, nominal value marked."""
     from matplotlib.figure import Figure
 
     names = list(dict.fromkeys(df["parameter"]))
@@ -117,12 +117,12 @@ def fig_sensitivity(df: pd.DataFrame):
         ax.set_ylabel("J_min [-]")
         ax.grid(alpha=0.3)
     axes[0].legend(loc="best", fontsize=8)
-    fig.suptitle("Sensitivity of J_min to one parameter, the others held fixed (seed 000 Fig. 8)")
+    fig.suptitle("Sensitivity of J_min to one parameter, the others held fixed (Schwab et al. Fig. 8)")
     return fig
 
 
 def fig_false_data(df: pd.DataFrame):
-    """Fig. 9 of seed 000: J_min (after refitting) against the amplitude of the false sine."""
+    """Fig. 9 of Schwab et al.: J_min (after refitting) against the amplitude of the false sine."""
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(6, 3.8), layout="constrained")
@@ -136,5 +136,5 @@ def fig_false_data(df: pd.DataFrame):
     ax.set_ylabel("J_min after refitting [-]")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    ax.set_title("Fitting false data (seed 000 Fig. 9)")
+    ax.set_title("Fitting false data (Schwab et al. Fig. 9)")
     return fig

@@ -41,7 +41,7 @@ Frame
     ``frame="file"`` (default) keeps the lab's axes as stored (C3D has no
     standard; ``POINT:X_SCREEN``/``Y_SCREEN`` are reported). ``"project"``
     states that the file already is x forward, y left, z up; ``"opensim"`` /
-    ``"y-up"`` converts x forward, y up, z right; ``"paper"`` converts seed 002's
+    ``"y-up"`` converts x forward, y up, z right; ``"paper"`` converts Zhu et al.'s
     x left, y up, z forward; or give the axes explicitly as ``"x=+y,y=-x,z=+z"``
     (project axis = signed file axis; must be a rotation).
 
@@ -92,7 +92,7 @@ _NAMED_FRAMES = {
     # name: (description of the file's axes, project axis <- (file axis, sign))
     "project": (PROJECT_FRAME, ((0, 1.0), (1, 1.0), (2, 1.0))),
     "opensim": ("x forward, y up, z right (OpenSim)", ((0, 1.0), (2, -1.0), (1, 1.0))),
-    "paper": ("x lateral (left), y up, z forward (seed 002)", ((2, 1.0), (0, 1.0), (1, 1.0))),
+    "paper": ("x lateral (left), y up, z forward (Zhu et al.)", ((2, 1.0), (0, 1.0), (1, 1.0))),
 }
 _FRAME_ALIASES = {"y-up": "opensim", "y_up": "opensim"}
 

@@ -22,7 +22,7 @@ than letters and digits become ``_``: ``"R-Knee"`` -> ``r_knee``,
 Frames (``frame=``):
 
 ``"paper"`` (default)
-    Seed 002's axes: x lateral (athlete's left), y up, z forward
+    Zhu et al.'s axes: x lateral (athlete's left), y up, z forward
     (right-handed); converted with
     :func:`skatesim.kinematics.keypoints.paper_to_project`.
 ``"opensim"`` (alias ``"y-up"``)
@@ -62,7 +62,7 @@ TRC_UNITS = {
 #: Accepted ``frame`` values: description, and for each project axis the
 #: (source axis, sign) it comes from.
 TRC_FRAMES: dict[str, tuple[str, tuple[tuple[int, float], ...]]] = {
-    "paper": ("x lateral (left), y up, z forward (seed 002)", ((2, 1.0), (0, 1.0), (1, 1.0))),
+    "paper": ("x lateral (left), y up, z forward (Zhu et al.)", ((2, 1.0), (0, 1.0), (1, 1.0))),
     "opensim": ("x forward, y up, z right (OpenSim)", ((0, 1.0), (2, -1.0), (1, 1.0))),
     "project": (PROJECT_FRAME, ((0, 1.0), (1, 1.0), (2, 1.0))),
 }

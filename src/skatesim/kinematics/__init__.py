@@ -1,5 +1,5 @@
-"""Kinematics: leg extensions and steer (eqs. 30-31 of seed 000), active-skate detection,
-and the markerless keypoint kinematics of seed 002 (keypoints, 15-segment COM, pose
+"""Kinematics: leg extensions and steer (eqs. 30-31 of Schwab et al.), active-skate detection,
+and the markerless keypoint kinematics of Zhu et al. (keypoints, 15-segment COM, pose
 angles, stroke detection)."""
 
 from .contact import SwitchSchedule, detect_switches

@@ -1,13 +1,13 @@
 """Which skate is on the ice: the left/right switch schedule of a trial.
 
-The planar models (seed 000 three-mass, seed 001 two-mass) have exactly one
+The planar models (Schwab et al. three-mass, van der Kruk et al. two-mass) have exactly one
 active skate at a time, alternating left and right. The real skater has short
 double-stance phases, so a rule is needed to place each switch. The papers
 disagree:
 
-* seed 000 (section 5): "At the large force drop in the measured force data a
+* Schwab et al. (section 5): "At the large force drop in the measured force data a
   switch is made" -> :func:`switches_from_force_drop`;
-* seed 001: "The point of alternation is defined as the moment in time where
+* van der Kruk et al.: "The point of alternation is defined as the moment in time where
   the forces exerted on both skates are equal" -> :func:`switches_from_equal_force`.
 
 When no force is measured, contact flags (:func:`switches_from_contact`) or
@@ -204,7 +204,7 @@ def switches_from_contact(time, contact_l, contact_r, rule: str = "liftoff") -> 
         Where to switch during double stance:
 
         * ``"liftoff"``: the previously active skate stays active until it
-          lifts off (matches seed 000, which switches at the old skate's
+          lifts off (matches Schwab et al., which switches at the old skate's
           large force drop);
         * ``"touchdown"``: switch as soon as the new skate lands;
         * ``"midpoint"``: half way between the new skate's touchdown and the
@@ -321,7 +321,7 @@ def _cross(t0, t1, y0, y1, level) -> float:
 
 
 def switches_from_force_drop(time, normal_l, normal_r, *, threshold: float = 0.2) -> SwitchSchedule:
-    """Switch at the large force drop of the active skate (seed 000, section 5).
+    """Switch at the large force drop of the active skate (Schwab et al., section 5).
 
     Parameters
     ----------
@@ -398,7 +398,7 @@ def switches_from_force_drop(time, normal_l, normal_r, *, threshold: float = 0.2
 
 
 def switches_from_equal_force(time, normal_l, normal_r, *, hysteresis: float = 0.05) -> SwitchSchedule:
-    """Switch where both normal forces are equal (seed 001).
+    """Switch where both normal forces are equal (van der Kruk et al.).
 
     Parameters
     ----------
@@ -684,7 +684,7 @@ def double_stance(trial, schedule: SwitchSchedule, *, mass: float | None = None,
     body weight (``mass`` needed). For every stroke (segment of the model's
     schedule) the time with both skates on the ice is reported as a share
     of the stroke, with the mean and largest measured normal force on the
-    skate that the model treats as inactive during it (seed 001 section
+    skate that the model treats as inactive during it (van der Kruk et al. section
     4.1: the double stance is about 13 % of a stroke, with a low force on
     the inactive skate).
 

@@ -1,6 +1,6 @@
-"""The 33 keypoints of markerless video capture (seed 002, Table 1) and their frame.
+"""The 33 keypoints of markerless video capture (Zhu et al., Table 1) and their frame.
 
-Zhu et al. (seed 002) track 33 "interest points" of the skater with a
+Zhu et al. track 33 "interest points" of the skater with a
 video-based algorithm at 150 Hz. :data:`KEYPOINTS` lists them in the paper's
 index order (``KEYPOINTS[i]`` is the paper's point ``P_i``), in snake_case.
 Table 1 names point 9 "r-hip" a second time; from its place in the table
@@ -54,7 +54,7 @@ __all__ = [
     "check_keypoints",
 ]
 
-#: The 33 keypoints of seed 002 Table 1, in index order (``KEYPOINTS[i]`` = ``P_i``).
+#: The 33 keypoints of Zhu et al. Table 1, in index order (``KEYPOINTS[i]`` = ``P_i``).
 KEYPOINTS: tuple[str, ...] = (
     "r_shoulder", "r_elbow", "r_wrist",            # 0-2
     "l_shoulder", "l_elbow", "l_wrist",            # 3-5
@@ -98,7 +98,7 @@ def _as_xyz(a: ArrayLike, what: str) -> np.ndarray:
 
 
 def paper_to_project(a: ArrayLike) -> np.ndarray:
-    """Convert positions from seed 002's frame to the project frame.
+    """Convert positions from Zhu et al.'s frame to the project frame.
 
     Parameters
     ----------
@@ -126,7 +126,7 @@ def paper_to_project(a: ArrayLike) -> np.ndarray:
 
 
 def project_to_paper(a: ArrayLike) -> np.ndarray:
-    """Convert positions from the project frame to seed 002's frame.
+    """Convert positions from the project frame to Zhu et al.'s frame.
 
     Inverse of :func:`paper_to_project`.
 

@@ -74,7 +74,7 @@ def skate_position(body_x, body_y, u, v, steer, side: str):
 
 
 def steer_from_velocity(vx, vy):
-    """Skate heading from its velocity (eq. 31 of seed 000, project frame), rad.
+    """Skate heading from its velocity (eq. 31 of Schwab et al., project frame), rad.
 
     Valid for a skate on the ice, whose velocity lies along its blade (no
     lateral slip). Unwrapped so that it is continuous in time.
@@ -165,7 +165,7 @@ class ExtensionJets:
 
 
 class RelativeJets:
-    """Leg extension from fitted positions (seed 000 section 4.1, eq. 30-31).
+    """Leg extension from fitted positions (Schwab et al. section 4.1, eq. 30-31).
 
     The skate position relative to the body is fitted (x and y), so the
     inertia of the skate mass follows the measured motion whatever steer is

@@ -1,4 +1,4 @@
-"""Pose angles from the 33 keypoints (seed 002): steer, lean, knee and trunk angles.
+"""Pose angles from the 33 keypoints (Zhu et al.): steer, lean, knee and trunk angles.
 
 All inputs are keypoints in the project frame (x forward, y left, z up, m),
 all outputs are radians, per sample:
@@ -114,7 +114,7 @@ def blade_heading(back: ArrayLike, front: ArrayLike) -> np.ndarray:
 
 
 def paper_steer(psi: ArrayLike, side: str) -> np.ndarray:
-    """Paper steer ``theta`` (seed 002 Fig. 13B) from the project steer ``psi``.
+    """Paper steer ``theta`` (Zhu et al. Fig. 13B) from the project steer ``psi``.
 
     ``theta`` is positive away from the medial side (toes out) on both
     skates: ``theta = psi`` for the left skate, ``-psi`` for the right.
@@ -268,7 +268,7 @@ def _points(points: ArrayLike) -> np.ndarray:
 
 
 def pose_angles(points: ArrayLike) -> dict[str, np.ndarray]:
-    """All pose angles of seed 002 from the 33 keypoints.
+    """All pose angles of Zhu et al. from the 33 keypoints.
 
     Parameters
     ----------

@@ -1,4 +1,4 @@
-"""The 15-segment body model of seed 002 (Table 5): segment COMs and masses.
+"""The 15-segment body model of Zhu et al. (Table 5): segment COMs and masses.
 
 Zhu et al. reduce the skater to 15 rigid segments (after Hanavan) and put
 each segment's centre of mass (COM) at a fixed combination of the 33

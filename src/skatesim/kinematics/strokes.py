@@ -1,4 +1,4 @@
-"""Stroke detection from knee angles and blade heights (seed 002, Fig. 14).
+"""Stroke detection from knee angles and blade heights (Zhu et al., Fig. 14).
 
 Zhu et al. find the foot-on and foot-off instants of each skate without force
 or acceleration data:
@@ -70,9 +70,9 @@ __all__ = [
     "detect_strokes",
 ]
 
-#: Shortest double stance T_DS,min of seed 002, s.
+#: Shortest double stance T_DS,min of Zhu et al., s.
 DS_MIN = 1.0 / 15.0
-#: Longest double stance T_DS,max of seed 002, s.
+#: Longest double stance T_DS,max of Zhu et al., s.
 DS_MAX = 1.0 / 5.0
 #: Default minimum prominence of a knee-angle maximum, rad (about 11.5°).
 #: Height above the ice level below which a blade front counts as on the ice, m.
@@ -80,7 +80,7 @@ CONTACT_TOL = 0.005
 KNEE_PROMINENCE = 0.2
 #: A knee maximum counts as a foot-off only within this of the leg's largest knee maximum, rad (20 deg).
 EXTENSION_TOL = 0.35
-#: Height difference (m) below which two blade fronts count as level; seed 002
+#: Height difference (m) below which two blade fronts count as level; Zhu et al.
 #: reports < 0.01 m between the blade fronts at the end of each stroke.
 SAME_HEIGHT = 0.01
 
@@ -374,7 +374,7 @@ def strokes_from_signals(time: ArrayLike, knee_l: ArrayLike, knee_r: ArrayLike,
                          ds_min: float = DS_MIN, ds_max: float = DS_MAX,
                          prominence: float = KNEE_PROMINENCE,
                          refine: bool = True, contact_tol: float = CONTACT_TOL) -> StrokeEvents:
-    """Detect strokes from knee angles and blade-front heights (seed 002, Fig. 14).
+    """Detect strokes from knee angles and blade-front heights (Zhu et al., Fig. 14).
 
     Parameters
     ----------
@@ -608,7 +608,7 @@ _NEEDED = ("l_hip", "l_knee", "l_ankle", "r_hip", "r_knee", "r_ankle",
 def detect_strokes(trial: Trial, *, ds_min: float = DS_MIN, ds_max: float = DS_MAX,
                    prominence: float = KNEE_PROMINENCE, refine: bool = True,
                    contact_tol: float = CONTACT_TOL) -> StrokeEvents:
-    """Detect strokes in a trial with keypoint columns (seed 002, Fig. 14).
+    """Detect strokes in a trial with keypoint columns (Zhu et al., Fig. 14).
 
     Parameters
     ----------

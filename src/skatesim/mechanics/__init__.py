@@ -2,7 +2,7 @@
 
 Bodies (:class:`RigidBody`), constraints (:mod:`.constraints`), applied
 forces (:mod:`.forces`) and gravity form a :class:`System`, whose augmented
-equations (seed 003 eq. 24)::
+equations (Bruzzo et al. 2013 eq. 24)::
 
     [M  C_qᵀ; C_q  0] [q''; λ] = [Q_e + Q_v; Q_d - 2α(C_q q' + C_t) - β² C]
 

@@ -63,8 +63,8 @@ class RigidBody:
     sequence : str
         Euler sequence of the body's angles, required (no default, because
         each sequence has its own singular orientation, see
-        :mod:`skatesim.mechanics.rotations`): e.g. ``"ZXZ"`` (seed 003) or
-        ``"ZXY"`` (seed 004).
+        :mod:`skatesim.mechanics.rotations`): e.g. ``"ZXZ"`` (Bruzzo et al. 2013) or
+        ``"ZXY"`` (Bruzzo et al. (Sports Eng.)).
 
     Examples
     --------

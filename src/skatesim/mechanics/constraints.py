@@ -18,15 +18,15 @@ the bodies is ``-C_qᵀ λ`` (see :mod:`skatesim.mechanics.reactions`).
 ==========================  ===  ============================================================
 class                       eqs  residual
 ==========================  ===  ============================================================
-``PointOnSurface``          1    ``z_P - h(x_P, y_P, t)`` (seed 003/004 eq. C1: ``R_3 - f(t)``)
+``PointOnSurface``          1    ``z_P - h(x_P, y_P, t)`` (Bruzzo et al. 2013/004 eq. C1: ``R_3 - f(t)``)
 ``PointOnLine``             1    ``(x_P - x0) sin(psi) - (y_P - y0) cos(psi)`` (eq. C2)
 ``FixedAngles``             k    ``phi_k - c_k`` (eqs. C3-C5)
-``PrescribedAngles``        k    ``phi_k - phi_k(t)`` (seed 004 C9-C11)
+``PrescribedAngles``        k    ``phi_k - phi_k(t)`` (Bruzzo et al. (Sports Eng.) C9-C11)
 ``Spherical``               3    ``r_Pi - r_Pj`` (eqs. C6-C8)
-``Revolute``                5    ``r_Pi - r_Pj``, ``f_iᵀ h_j``, ``g_iᵀ h_j`` (seed 004 C12-C16)
-``Prismatic``               5    ``f_iᵀ h_j, g_iᵀ h_j, f_iᵀ d, g_iᵀ d, g_iᵀ f_j`` (seed 003 C9-C13)
-``PrescribedDistance``      1    ``|r_Pj - r_Pi| - d(t)`` (seed 003 eq. 14)
-``PrescribedPoint``         k    ``r_P[k] - f_k(t)`` (seed 003 C15-C17)
+``Revolute``                5    ``r_Pi - r_Pj``, ``f_iᵀ h_j``, ``g_iᵀ h_j`` (Bruzzo et al. (Sports Eng.) C12-C16)
+``Prismatic``               5    ``f_iᵀ h_j, g_iᵀ h_j, f_iᵀ d, g_iᵀ d, g_iᵀ f_j`` (Bruzzo et al. 2013 C9-C13)
+``PrescribedDistance``      1    ``|r_Pj - r_Pi| - d(t)`` (Bruzzo et al. 2013 eq. 14)
+``PrescribedPoint``         k    ``r_P[k] - f_k(t)`` (Bruzzo et al. 2013 C15-C17)
 ==========================  ===  ============================================================
 """
 
@@ -158,7 +158,7 @@ class _OneBody(Constraint):
 class PointOnSurface(_OneBody):
     """A body point stays on the surface ``z = h(x, y, t)``.
 
-    Residual ``C = z_P - h(x_P, y_P, t)`` (1 equation; seed 003 eq. 3 with
+    Residual ``C = z_P - h(x_P, y_P, t)`` (1 equation; Bruzzo et al. 2013 eq. 3 with
     ``P`` the body origin and ``h = f_3^1(t)``).
 
     Parameters
@@ -191,9 +191,9 @@ class PointOnLine(_OneBody):
     """A body point stays on a vertical plane through a horizontal line at a heading.
 
     Residual ``C = (x_P - x0) sin(psi) - (y_P - y0) cos(psi)`` (1 equation;
-    seed 003 eq. 4 with ``x0 = y0 = 0``). ``psi`` is the heading in the
+    Bruzzo et al. 2013 eq. 4 with ``x0 = y0 = 0``). ``psi`` is the heading in the
     horizontal plane from +x, counter-clockwise positive (the project's
-    steer convention). Seed 003 writes ``phi^1`` (the body's own first Euler
+    steer convention). Bruzzo et al. 2013 writes ``phi^1`` (the body's own first Euler
     angle) instead of ``psi``; with C3 fixing ``phi^1 = psi`` both give the
     same motion, but the split of the reaction between C2 and C3 differs.
 
@@ -230,7 +230,7 @@ class PointOnLine(_OneBody):
 class PrescribedAngles(Constraint):
     """Some Euler angles of a body follow prescribed functions of time.
 
-    Residual ``C_k = phi_k - phi_k(t)`` for each selected angle (seed 004
+    Residual ``C_k = phi_k - phi_k(t)`` for each selected angle (Bruzzo et al. (Sports Eng.)
     eqs. 11-13).
 
     Parameters
@@ -271,7 +271,7 @@ class PrescribedAngles(Constraint):
 
 
 class FixedAngles(PrescribedAngles):
-    """Some Euler angles of a body are constant: ``C_k = phi_k - c_k`` (seed 003 eqs. 5-7).
+    """Some Euler angles of a body are constant: ``C_k = phi_k - c_k`` (Bruzzo et al. 2013 eqs. 5-7).
 
     Parameters
     ----------
@@ -308,7 +308,7 @@ class _TwoBody(Constraint):
 class Spherical(_TwoBody):
     """Spherical (ball) joint: point ``P_i`` of body i coincides with ``P_j`` of body j.
 
-    Residual ``C = R_i + A_i p_i - R_j - A_j p_j`` (3 equations, seed 003
+    Residual ``C = R_i + A_i p_i - R_j - A_j p_j`` (3 equations, Bruzzo et al. 2013
     eq. 8). Either body may be ``"ground"`` (its point is then global).
 
     Parameters
@@ -332,7 +332,7 @@ class Spherical(_TwoBody):
 class Revolute(_TwoBody):
     """Revolute (hinge) joint: a common point and a common axis.
 
-    Residuals (5 equations, seed 004 eqs. 14-16): ``r_Pi - r_Pj`` (3) and
+    Residuals (5 equations, Bruzzo et al. (Sports Eng.) eqs. 14-16): ``r_Pi - r_Pj`` (3) and
     ``f_iᵀ h_j``, ``g_iᵀ h_j``, where ``h_j`` is body j's axis and ``f_i``,
     ``g_i`` are two unit vectors of body i perpendicular to its axis.
 
@@ -365,7 +365,7 @@ class Revolute(_TwoBody):
 class Prismatic(_TwoBody):
     """Prismatic (sliding) joint: one relative translation along a common axis.
 
-    Residuals (5 equations, seed 003 eqs. 9-13, with ``r_1^2 = f_i``,
+    Residuals (5 equations, Bruzzo et al. 2013 eqs. 9-13, with ``r_1^2 = f_i``,
     ``r_2^2 = g_i``, ``r_3^3 = h_j``, ``r_1^3 = f_j``, ``r_Align = d``)::
 
         f_iᵀ h_j = 0,  g_iᵀ h_j = 0          axes parallel
@@ -410,7 +410,7 @@ class Prismatic(_TwoBody):
 
 
 class PrescribedDistance(_TwoBody):
-    """The distance between two points follows ``d(t)`` (leg extension, seed 003 eq. 14).
+    """The distance between two points follows ``d(t)`` (leg extension, Bruzzo et al. 2013 eq. 14).
 
     Residual ``C = |r_Pj - r_Pi| - d(t)`` (1 equation). Written with the
     norm rather than its square so that the multiplier is a force (N): the
@@ -442,7 +442,7 @@ class PrescribedDistance(_TwoBody):
 
 
 class PrescribedPoint(_OneBody):
-    """Components of a body point follow a prescribed trajectory ``r(t)`` (seed 003 eqs. 15-17).
+    """Components of a body point follow a prescribed trajectory ``r(t)`` (Bruzzo et al. 2013 eqs. 15-17).
 
     Residual ``C_k = r_P[k] - f_k(t)`` for each selected global axis.
 

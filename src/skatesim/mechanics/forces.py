@@ -92,7 +92,7 @@ class PointForce:
     point : array_like, shape (3,), default (0, 0, 0)
         Point of application in the body frame, m.
     frame : {"global", "body"}
-        Frame of the force components (seed 003 eqs. 22-23 give body-frame
+        Frame of the force components (Bruzzo et al. 2013 eqs. 22-23 give body-frame
         forces ``A F̄``).
     name : str, optional
     """

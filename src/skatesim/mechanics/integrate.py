@@ -18,7 +18,7 @@ Baumgarte rule
 With the gains the constraint violation obeys ``C'' + 2 α C' + β² C = 0``,
 a damped oscillator with natural frequency ``β`` and damping ratio
 ``α / β``; critical damping ``α = β`` is common practice, and Flores et al.
-(2009, cited by seed 004) study the choice. The default rule is
+(2009, cited by Bruzzo et al. (Sports Eng.)) study the choice. The default rule is
 **critical damping, with a rate tied to the step and capped**::
 
     α = β = min(c / h, β_max),    c = BAUMGARTE_C = 0.1,   β_max = BAUMGARTE_BETA_MAX = 20 1/s

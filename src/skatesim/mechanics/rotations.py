@@ -34,7 +34,7 @@ Tait-Bryan sequences (``a, b, c`` all different: ZXY, ZYX, XYZ, ...). So
 ``"ZXZ"`` is singular at ``phi2 = 0`` (a body aligned with the global frame)
 and ``"ZXY"`` at ``phi2 = ±pi/2``. At a singular orientation the mass matrix
 in Euler-angle coordinates is singular; choose a sequence whose singularity
-the motion avoids, or fix the angles by constraints (seed 003 fixes all
+the motion avoids, or fix the angles by constraints (Bruzzo et al. 2013 fixes all
 three ZXZ angles of the ski at the singular ``phi2 = 0``, which is
 admissible because the fixed-angle rows make the augmented matrix regular).
 
@@ -84,7 +84,7 @@ def check_sequence(sequence) -> str:
     if not isinstance(sequence, str) or sequence.upper() not in SEQUENCES:
         raise ParameterError(
             f"unknown Euler sequence {sequence!r}; use one of {', '.join(SEQUENCES)} "
-            "(intrinsic rotations, e.g. 'ZXZ' as in seed 003 or 'ZXY' as in seed 004)"
+            "(intrinsic rotations, e.g. 'ZXZ' as in Bruzzo et al. 2013 or 'ZXY' as in Bruzzo et al. (Sports Eng.))"
         )
     return sequence.upper()
 

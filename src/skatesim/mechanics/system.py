@@ -1,8 +1,8 @@
 """A constrained multibody system: assembly and solution of the augmented equations.
 
 With ``n = 6 * (number of bodies)`` absolute coordinates and ``m``
-constraint equations, the accelerations and multipliers solve (seed 003
-eq. 24, seed 004 appendix eq. 1)::
+constraint equations, the accelerations and multipliers solve (Bruzzo et al. 2013
+eq. 24, Bruzzo et al. (Sports Eng.) appendix eq. 1)::
 
     [ M    C_qᵀ ] [ q'' ]   [ Q_e + Q_v                              ]
     [ C_q  0    ] [ λ   ] = [ Q_d - 2 α (C_q q' + C_t) - β² C         ]
@@ -17,7 +17,7 @@ Baumgarte gains; with them the constraint violation obeys
 
 The full augmented matrix is solved (not a Schur complement with ``M⁻¹``),
 so ``M`` may be singular where the constraints fix the offending directions,
-e.g. the ski of seed 003 whose three ZXZ angles are fixed at the gimbal lock
+e.g. the ski of Bruzzo et al. 2013 whose three ZXZ angles are fixed at the gimbal lock
 ``phi2 = 0``. A singular augmented matrix (redundant constraints, or a free
 body at its Euler singularity) raises :class:`ConstraintError`.
 """

@@ -1,4 +1,4 @@
-"""The ``three-mass-2d`` speed-skating model (seed 000, Schwab et al.).
+"""The ``three-mass-2d`` speed-skating model (Schwab et al.).
 
 Three point masses in the horizontal plane: upper body ``(1-alpha) m`` and
 two skates ``alpha m / 2`` each. The skates move relative to the body by the
@@ -128,7 +128,7 @@ def resolve_params(overrides=None, metadata=None) -> tuple[ThreeMassParams, dict
 
 # --------------------------------------------------------------------------- frames
 def to_paper_frame(y, steer_l, steer_r):
-    """Project-frame lateral coordinate and steer angles -> seed 000's frame.
+    """Project-frame lateral coordinate and steer angles -> Schwab et al.'s frame.
 
     The paper's y axis points to the skater's right and both its steer angles
     are positive outward: ``y_p = -y``, ``theta_LS = psi_l``,
@@ -690,7 +690,7 @@ def simulate(inputs: ThreeMassInputs, params: ThreeMassParams, *, substeps: int 
         "step": float(np.median(np.diff(t_s))) / substeps, "substeps": substeps, "n_steps": n_steps,
         "constraint_residual_before_projection_max": res_before,
         "constraint_residual_max": res_after,
-        "integrator": "fixed-step RK4 with velocity projection (seed 000 section 4.2, appendix 8.2)",
+        "integrator": "fixed-step RK4 with velocity projection (Schwab et al. section 4.2, appendix 8.2)",
     }
     return ThreeMassResult(t=t_s.copy(), columns=cols, energy=energy, strokes=strokes,
                            diagnostics=diagnostics, success=True, message="integrated")

@@ -1,11 +1,11 @@
 """Equations of motion of the three-point-mass skater, derived with sympy.
 
-Everything here is in the *paper's* frame of seed 000 (x forward, y to the
+Everything here is in the *paper's* frame of Schwab et al. (x forward, y to the
 skater's RIGHT, steer angles theta_LS, theta_RS both positive when the skate
 points outward). :mod:`skatesim.models.three_mass_2d` converts to and from
 the project frame at its boundary.
 
-The derivation follows appendix 8.1 of seed 000 and writes down only the
+The derivation follows appendix 8.1 of Schwab et al. and writes down only the
 model's *definitions*, never its expanded results:
 
 * the mass positions as functions of the generalised coordinates,
@@ -68,7 +68,7 @@ def _symbols():
 
 
 def _positions(s):
-    """Mass positions x = T(q), eq. 30 of seed 000 (paper frame)."""
+    """Mass positions x = T(q), eq. 30 of Schwab et al. (paper frame)."""
     xB, yB = s["xB"], s["yB"]
     uL, vL, thL = s["uL"], s["vL"], s["thL"]
     uR, vR, thR = s["uR"], s["vR"], s["thR"]
@@ -103,8 +103,8 @@ LAYOUTS = ("three-mass", "two-mass")
 def masses_and_drag(layout: str, side: str, m, c):
     """Masses (6 Cartesian coordinates) and air-drag shares (3 bodies).
 
-    ``three-mass`` (seed 000): body ``(1-c) m``, skates ``c m / 2`` each, drag
-    shared by mass fraction. ``two-mass`` (seed 001): body ``(1-c) m``, the
+    ``three-mass`` (Schwab et al.): body ``(1-c) m``, skates ``c m / 2`` each, drag
+    shared by mass fraction. ``two-mass`` (van der Kruk et al.): body ``(1-c) m``, the
     active skate ``side`` ``c m`` (c = eta), the other skate massless, all air
     drag on the body.
     """

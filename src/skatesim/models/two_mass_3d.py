@@ -1,10 +1,10 @@
-"""The ``two-mass-3d`` speed-skating model (seed 001, van der Kruk et al.).
+"""The ``two-mass-3d`` speed-skating model (van der Kruk et al.).
 
 Two point masses: the upper body B, ``(1 - eta) m``, and the active skate
-S, ``eta m`` (seed 001: eta = 0.5, the mass "distributed equally"); the
+S, ``eta m`` (van der Kruk et al.: eta = 0.5, the mass "distributed equally"); the
 inactive skate carries no mass. The leg extension (w, u, v, theta) is the
 input: ``w`` the height of B above the skate on the ice, ``u, v, theta`` as
-in the planar model. Air drag ``k1 v^2`` acts on B only (seed 001), Coulomb
+in the planar model. Air drag ``k1 v^2`` acts on B only (van der Kruk et al.), Coulomb
 ice friction ``mu m g`` at the active skate along its blade.
 
 Horizontal dynamics: the same generated equations as ``three-mass-2d``
@@ -17,7 +17,7 @@ the lean angle ``phi`` the local forces of the skate frame follow:
 normal ``N = F_z cos(phi) + F_T sin(phi)``, lateral
 ``L = F_T cos(phi) - F_z sin(phi)``.
 
-Frames: seed 001 has Y along the lane and X across it; the project frame
+Frames: van der Kruk et al. has Y along the lane and X across it; the project frame
 (x forward, y left, z up) is used throughout and the conversion
 (:func:`to_paper_frame`) is tested.
 """
@@ -90,7 +90,7 @@ def resolve_params(overrides=None, metadata=None):
 
 
 def to_paper_frame(x, y):
-    """Project frame (x forward, y left) -> seed 001 (X across the lane to the right, Y along it)."""
+    """Project frame (x forward, y left) -> van der Kruk et al. (X across the lane to the right, Y along it)."""
     return -np.asarray(y, float), np.asarray(x, float)
 
 
@@ -102,7 +102,7 @@ def from_paper_frame(X, Y):
 def inputs_from(trial, *, switching: str = "auto", margin: float = 0.25, period="pair", n_harmonics="auto"):
     """Pre-process a 3D trial: the planar inputs plus the body height.
 
-    ``switching="auto"`` uses seed 001's rule, the moment the measured
+    ``switching="auto"`` uses van der Kruk et al.'s rule, the moment the measured
     normal forces of both skates are equal, when the trial has them; else
     contact flags; else kinematics. The body height ``body_z`` is fitted with
     eq. 16 like the leg extensions (smooth across switches); the skate on the

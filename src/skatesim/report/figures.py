@@ -205,7 +205,7 @@ def _no_data(ax, text: str = "no data") -> None:
 # figures
 # --------------------------------------------------------------------------
 def fig_leg_extensions(inputs: pd.DataFrame, results: pd.DataFrame | None = None) -> Figure:
-    """Leg-extension inputs u, v and steer θ per skate (cf. seed 000, Fig. 6).
+    """Leg-extension inputs u, v and steer θ per skate (cf. Schwab et al., Fig. 6).
 
     Layout: 3 rows (u, v, θ) × 2 columns (left, right skate), shared time
     axis. The parametrised input is a line; raw samples (``*_meas``

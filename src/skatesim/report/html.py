@@ -280,7 +280,7 @@ def _section_metrics(summary) -> str:
     out = ["<h2>Model error</h2>"]
     if metrics.get("J_min") is not None:
         out.append(f"<p><b>J<sub>min</sub></b> = {_esc(_fmt(metrics['J_min']))} "
-                   '<span class="note">(dimensionless net error, seed 000 eq. 24)</span></p>')
+                   '<span class="note">(dimensionless net error, Schwab et al. eq. 24)</span></p>')
     variables = metrics.get("variables")
     if isinstance(variables, Mapping) and variables:
         rows = []
@@ -380,7 +380,7 @@ def _section_table1(summary) -> str:
     if isinstance(t1, Mapping) and t1 and summary.get("model") == "two-mass-3d":
         rows = [(var, r.get("unit"), r.get("RMSE"), r.get("mean_error"), r.get("sd_error"), r.get("J_min"))
                 for var, r in t1.items() if isinstance(r, Mapping)]
-        out += ("<h2>Errors as in seed 001 Table 1</h2>"
+        out += ("<h2>Errors as in van der Kruk et al. Table 1</h2>"
                 + _table(("variable", "unit", "RMSE", "mean error", "SD error", "J_min"), rows,
                          (False, False, True, True, True, True)))
     ds = summary.get("double_stance")

@@ -1,4 +1,6 @@
-"""The leg sequence of the ski-skating models (seed 004 Fig. 17) as stick figures and an animated GIF.
+"""The leg sequence of the ski-skating models as stick figures and an animated GIF.
+
+The figure follows Bruzzo et al. (Sports Engineering) Fig. 17.
 
 Both functions take the ``results`` table of :mod:`skatesim.ski.inverse`
 or :mod:`skatesim.ski.forward` (``time``, ``ski_com_x/y/z``,
@@ -179,7 +181,7 @@ def _setup_axes(fig, p):
 
 def leg_sequence_figure(results, *, n_frames: int = 8, strides=None, ski_heading=None,
                         ski_length: float = 1.85, title: str | None = None) -> Figure:
-    """Stick figures of ski, lower leg and upper leg at equally spaced instants (seed 004 Fig. 17).
+    """Stick figures of ski, lower leg and upper leg at equal instants (Bruzzo et al. (Sports Engineering) Fig. 17).
 
     Parameters
     ----------

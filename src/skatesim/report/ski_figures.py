@@ -1,17 +1,17 @@
-"""Figures of the ski-skating models (seeds 003 and 004), matplotlib without pyplot.
+"""Figures of the ski-skating models (Bruzzo et al. 2013, Bruzzo et al. (Sports Engineering)), no pyplot.
 
 Every function is pure: it takes arrays or DataFrames (columns as written by
 :mod:`skatesim.ski.inverse` and :mod:`skatesim.ski.forward`, SI units,
 project frame x forward, y left, z up) and returns a new
 :class:`matplotlib.figure.Figure`; nothing touches ``matplotlib.pyplot``.
 
-Inverse model (seed 004): :func:`fig_ski_forces` (resultant, Fig. 12),
+Inverse model (Bruzzo et al. (Sports Engineering)): :func:`fig_ski_forces` (resultant, Fig. 12),
 :func:`fig_ski_components` (propulsive, lateral, vertical, Figs. 14-16),
 :func:`fig_ski_leg_views` (joint trajectories x-y and x-z, Figs. 10-11,
 and stick figures, Fig. 17), :func:`fig_ski_angles` (prescribed Euler
 angles). Both: :func:`fig_fourier_fit` (fit and residual histogram,
-Figs. 5-6) and :func:`fig_bland_altman` (Fig. 13). Forward model (seed 003):
-:func:`fig_ski_com` (CM trajectory, Fig. 13 of seed 003) and
+Figs. 5-6) and :func:`fig_bland_altman` (Fig. 13). Forward model (Bruzzo et
+al. 2013): :func:`fig_ski_com` (CM trajectory, its Fig. 13) and
 :func:`fig_ski_velocity` (forward velocity and the travel velocity).
 
 Example
@@ -47,7 +47,7 @@ def _paper_marks(ax, marks):
 
 
 def fig_ski_forces(results, weight: float, paper_marks=(), measured=None) -> Figure:
-    """Resultant force of the ski on the leg over the push (cf. seed 004 Fig. 12).
+    """Resultant force of the ski on the leg over the push (cf. Bruzzo et al. (Sports Engineering) Fig. 12).
 
     Parameters
     ----------
@@ -81,7 +81,7 @@ def fig_ski_forces(results, weight: float, paper_marks=(), measured=None) -> Fig
 
 
 def fig_ski_components(results, paper_marks=(), measured=None) -> Figure:
-    """Propulsive (x), lateral (y) and vertical (z) force components (cf. seed 004 Figs. 14-16)."""
+    """Propulsive (x), lateral (y), vertical (z) force (cf. Bruzzo et al. (Sports Engineering) Figs. 14-16)."""
     fig = _new_figure(8.0, 7.5)
     axes = fig.subplots(3, 1, sharex=True)
     t = results["time"].to_numpy()
@@ -129,18 +129,22 @@ def fig_ski_leg_views(results, measured=None, n_sticks: int = 6) -> Figure:
 
 
 def fig_ski_angles(inputs) -> Figure:
-    """Prescribed ZXY angles of the lower leg, the knee angle and the measured thigh angles, in degrees."""
+    """Prescribed ZXY angles of the lower leg, the knee angle and the measured thigh angles, in degrees.
+
+    ``inputs``: ``time``, ``lower_leg_phi/theta/psi``, ``knee_angle``,
+    ``upper_leg_phi/theta/psi`` (rad; the fitted functions of the simulated leg).
+    """
     fig = _new_figure(8.0, 5.0)
     axes = fig.subplots(1, 2, sharex=True)
     t = inputs["time"].to_numpy()
-    names = {"phi1": "φ", "phi2": "θ", "phi3": "ψ"}
+    names = {"phi": "φ", "theta": "θ", "psi": "ψ"}
     for k, lab in names.items():
         axes[0].plot(t, np.degrees(inputs[f"lower_leg_{k}"]), lw=1.4, label=f"lower leg {lab}²")
     axes[0].plot(t, np.degrees(inputs["knee_angle"]), lw=1.4, color="k", ls="--", label="knee ψ³ − ψ²")
     for k, lab in names.items():
-        axes[1].plot(t, np.degrees(inputs[f"upper_leg_{k}_measured"]), lw=1.4, label=f"upper leg {lab}³ (Table 4)")
-    axes[0].set_title("prescribed (Table 3, knee from Tables 3-4)")
-    axes[1].set_title("upper leg as measured")
+        axes[1].plot(t, np.degrees(inputs[f"upper_leg_{k}"]), lw=1.4, label=f"upper leg {lab}³")
+    axes[0].set_title("prescribed (lower leg; knee from both segments)")
+    axes[1].set_title("upper leg as measured (fitted)")
     for ax in axes:
         ax.set_xlabel("time [s]")
         ax.set_ylabel("angle [deg]")
@@ -150,7 +154,7 @@ def fig_ski_angles(inputs) -> Figure:
 
 
 def fig_fourier_fit(t, y, fit, *, label: str, unit: str, r: float, w: float) -> Figure:
-    """A free-w Fourier fit (eq. 19 / 22) and the histogram of its residuals (seed 004 Figs. 5-6)."""
+    """A free-w Fourier fit (eq. 19 / 22) and its residual histogram (Bruzzo et al. (Sports Engineering) Figs. 5-6)."""
     fig = _new_figure(10.0, 4.0)
     ax, axh = fig.subplots(1, 2, width_ratios=(2, 1))
     ax.plot(t, y, ls="none", marker=".", ms=3, color=MEAS_COLOR, label="samples")
@@ -170,7 +174,7 @@ def fig_fourier_fit(t, y, fit, *, label: str, unit: str, r: float, w: float) -> 
 
 
 def fig_bland_altman(model, measured, label: str, unit: str) -> Figure:
-    """Bland-Altman plot: difference against mean with the bias and 95 % limits (seed 004 Fig. 13)."""
+    """Bland-Altman: difference against mean, bias and 95 % limits (Bruzzo et al. (Sports Engineering) Fig. 13)."""
     from ..ski.agreement import bland_altman
 
     ba = bland_altman(model, measured)
@@ -189,7 +193,7 @@ def fig_bland_altman(model, measured, label: str, unit: str) -> Figure:
 
 
 def fig_ski_com(results) -> Figure:
-    """The skier's CM over the strides: top view and height (cf. seed 003 Fig. 13)."""
+    """The skier's CM over the strides: top view and height (cf. Bruzzo et al. 2013 Fig. 13)."""
     fig = _new_figure(10.0, 6.0)
     ax1, ax2 = fig.subplots(2, 1)
     for side, color in (("l", "tab:blue"), ("r", "tab:red")):
@@ -218,7 +222,7 @@ def fig_ski_velocity(results, travel_velocity: float, paper_velocity: float | No
     ax.axhline(travel_velocity, color="tab:green", lw=1.2, ls="-.", label=f"model travel velocity {travel_velocity:.2f} m/s")
     if paper_velocity is not None:
         ax.axhline(paper_velocity, color=PAPER_COLOR, lw=1.2, ls="--",
-                   label=f"seed 003 simulation {paper_velocity:.2f} m/s")
+                   label=f"Bruzzo et al. 2013 simulation {paper_velocity:.2f} m/s")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("velocity [m/s]")
     _grid(ax)
@@ -227,14 +231,14 @@ def fig_ski_velocity(results, travel_velocity: float, paper_velocity: float | No
 
 
 def fig_ski_profiles(inputs) -> Figure:
-    """The forward model's representative stride profiles (samples and eq. 19 fits)."""
+    """The forward model's stride profiles (the trial's samples and their eq. 19 fits)."""
     fig = _new_figure(10.0, 6.5)
     axes = fig.subplots(2, 2, sharex=True).ravel()
     t = inputs["time"].to_numpy()
     panels = (("roll", "leg roll θ² [deg]", np.degrees), ("pitch", "leg pitch ψ² [deg]", np.degrees),
               ("extension", "leg extension l_ex [m]", lambda v: v), ("push_force", "force [N]", lambda v: v))
     for ax, (name, ylabel, conv) in zip(axes, panels):
-        ax.plot(t, conv(inputs[name].to_numpy()), color=MEAS_COLOR, lw=2.5, label="representative samples")
+        ax.plot(t, conv(inputs[name].to_numpy()), color=MEAS_COLOR, lw=2.5, label="samples")
         if f"{name}_fit" in inputs:
             ax.plot(t, conv(inputs[f"{name}_fit"].to_numpy()), color=SIM_COLOR, lw=1.0, label="eq. 19 fit")
         if name == "push_force" and "friction_force" in inputs:

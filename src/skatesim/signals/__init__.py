@@ -1,6 +1,6 @@
 """Signal processing: smooth parametrisations of measured coordinates.
 
-Currently the linear-plus-Fourier fit of seed 000 (eq. 16), single and
+Currently the linear-plus-Fourier fit of Schwab et al. (eq. 16), single and
 piecewise (stroke by stroke, on extended windows).
 """
 

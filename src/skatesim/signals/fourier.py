@@ -1,6 +1,6 @@
-"""Fourier-plus-linear parametrisation of measured coordinates (seed 000, eq. 16).
+"""Fourier-plus-linear parametrisation of measured coordinates (Schwab et al., eq. 16).
 
-Seed 000 (Schwab et al., section 4.1) parametrises every measured position by
+Schwab et al. (section 4.1) parametrises every measured position by
 
 .. math::
 
@@ -49,7 +49,7 @@ def _check_deriv(deriv: int) -> int:
 
 @dataclass(frozen=True, eq=False)
 class FourierSeries:
-    """A fitted linear-plus-Fourier function (seed 000, eq. 16).
+    """A fitted linear-plus-Fourier function (Schwab et al., eq. 16).
 
     Parameters
     ----------
@@ -196,7 +196,7 @@ def _design(tau: np.ndarray, period: float, n_harmonics: int) -> np.ndarray:
 
 
 def fit_fourier(t, y, period: float, n_harmonics: int = 5, t_ref: float | None = None) -> FourierSeries:
-    """Least-squares fit of the linear-plus-Fourier function of seed 000 eq. 16.
+    """Least-squares fit of the linear-plus-Fourier function of Schwab et al. eq. 16.
 
     Parameters
     ----------
@@ -205,10 +205,10 @@ def fit_fourier(t, y, period: float, n_harmonics: int = 5, t_ref: float | None =
     y : array_like, shape (N,)
         Samples, signal units. NaN samples (gaps) are left out of the fit.
     period : float
-        Fundamental period ``T`` in seconds, > 0. Seed 000 uses the length of
+        Fundamental period ``T`` in seconds, > 0. Schwab et al. uses the length of
         the fitted stretch.
     n_harmonics : int, default 5
-        Number of harmonics ``K`` (seed 000 uses 5).
+        Number of harmonics ``K`` (Schwab et al. uses 5).
     t_ref : float, optional
         Time origin of ``tau = t - t_ref`` in seconds; default ``min(t)``.
 
@@ -300,7 +300,7 @@ class PiecewiseSeries:
     Notes
     -----
     The pieces are fitted independently, so value and derivatives jump at the
-    breaks; in seed 000 that is intended, since the breaks are skate switches
+    breaks; in Schwab et al. that is intended, since the breaks are skate switches
     where the model state is re-initialised anyway.
     """
 
@@ -383,9 +383,9 @@ def fit_piecewise(
     n_harmonics: int = 5,
     min_window: float = 0.0,
 ) -> PiecewiseSeries:
-    """Fit eq. 16 of seed 000 stroke by stroke, each on an extended window.
+    """Fit eq. 16 of Schwab et al. stroke by stroke, each on an extended window.
 
-    Seed 000 (section 4.1): "The fit is not accurate at the beginning and end
+    Schwab et al. (section 4.1): "The fit is not accurate at the beginning and end
     of the stroke, which results in a mismatch of the initial conditions on
     the velocities and accelerations. Therefore the coordinates are fit at a
     somewhat longer time period and then cut off afterwards." A truncated

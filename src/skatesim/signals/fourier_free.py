@@ -1,4 +1,4 @@
-"""Fourier series with a free fundamental frequency (seed 003 eq. 19, seed 004 eq. 22).
+"""Fourier series with a free fundamental frequency (Bruzzo et al. 2013 eq. 19, Bruzzo et al. (Sports Eng.) eq. 22).
 
 The ski-skating papers fit measured forces and Euler angles with
 
@@ -9,7 +9,7 @@ The ski-skating papers fit measured forces and Euler angles with
 where the fundamental frequency ``w`` (rad/s) is a fitted unknown, like the
 amplitudes (MATLAB's ``fourierN`` model, which the papers used). The papers
 *print* the sine and cosine the other way round (``a_k sin + b_k cos``), but
-the published coefficients of seed 004 (Tables 3-4) only give smooth,
+the published coefficients of Bruzzo et al. (Sports Eng.) (Tables 3-4) only give smooth,
 plausible angles in the cos-first reading above: read the printed way the
 angles reach millions of degrees (``/work/shared/DESIGN.md``; tested in
 ``tests/test_ski_fourier_free.py``). So everything here uses the cos-first
@@ -17,7 +17,7 @@ convention: ``a`` multiplies cosines, ``b`` sines.
 
 The result is returned as the project's :class:`~skatesim.signals.fourier.FourierSeries`
 (``c1 = 0``, ``period = 2 pi / |w|``; its ``a`` are *sine* and its ``b``
-*cosine* amplitudes, seed 000 naming), so it has analytic derivatives and
+*cosine* amplitudes, Schwab et al. naming), so it has analytic derivatives and
 can drive the multibody constraints directly. :func:`fourier_cos_first`
 converts published cos-first coefficients, including a negative ``w``
 (Table 3 and 4 print ``w < 0`` for the angles ``psi``).
@@ -26,7 +26,7 @@ Fitting (:func:`fit_fourier_free_w`) is *variable projection*: for a given
 ``w`` the amplitudes are a linear least-squares problem, so they are
 eliminated and only the residual sum of squares ``S(w)`` is minimised over
 ``w`` (a scan over a grid, then a bounded scalar refinement). The Pearson
-correlation of eq. 20 (seed 003) / eq. 23 (seed 004) between data and fit
+correlation of eq. 20 (Bruzzo et al. 2013) / eq. 23 (Bruzzo et al. (Sports Eng.)) between data and fit
 is returned with it.
 
 Notation (symbol -> code): ``w -> w`` (rad/s), ``a_0 -> a0``, ``a_k ->
@@ -172,7 +172,7 @@ def _check(t, y, n_harmonics):
 
 def fit_fourier_free_w(t, y, n_harmonics: int, w0: float | None = None, *, w_bounds=None,
                        t_ref: float | None = None, n_grid: int = 400):
-    """Least-squares Fourier fit with a free fundamental frequency (seed 003 eq. 19, seed 004 eq. 22).
+    """Least-squares Fourier fit with a free fundamental frequency (Bruzzo et al. 2013 eq. 19, Bruzzo et al. (Sports Eng.) eq. 22).
 
     Minimises ``Σ (y_i - a0 - Σ_k [a_k cos(k w τ_i) + b_k sin(k w τ_i)])²``
     over ``w`` and the amplitudes, ``τ = t - t_ref``. The amplitudes are
@@ -187,7 +187,7 @@ def fit_fourier_free_w(t, y, n_harmonics: int, w0: float | None = None, *, w_bou
     y : array_like, shape (N,)
         Samples (any unit); NaN samples are left out.
     n_harmonics : int
-        Number of harmonics ``m`` (seed 004 Tables 3-4 use 3).
+        Number of harmonics ``m`` (Bruzzo et al. (Sports Eng.) Tables 3-4 use 3).
     w0 : float, optional
         Starting guess for ``w``, rad/s (> 0). With it only
         ``[w0/1.5, 1.5 w0]`` is searched; without it the whole ``w_bounds``.
@@ -209,7 +209,7 @@ def fit_fourier_free_w(t, y, n_harmonics: int, w0: float | None = None, *, w_bou
     w : float
         Fitted fundamental angular frequency, rad/s (> 0).
     r : float
-        Pearson correlation of data and fit, eq. 20 (seed 003) / eq. 23 (seed 004).
+        Pearson correlation of data and fit, eq. 20 (Bruzzo et al. 2013) / eq. 23 (Bruzzo et al. (Sports Eng.)).
 
     Raises
     ------

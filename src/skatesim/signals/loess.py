@@ -1,6 +1,6 @@
 """Robust local regression (LOESS), after MATLAB's ``smooth(..., 'rloess')``.
 
-Seed 002 filters the body COM computed from markerless keypoints with the
+Zhu et al. filters the body COM computed from markerless keypoints with the
 "Robust Loess Method". :func:`robust_loess` implements it:
 
 1. **Local fit.** For every sample ``t_i`` take the ``k`` samples nearest in

@@ -1,11 +1,11 @@
 """Agreement between a model and a measurement: Pearson r, residuals, Bland-Altman.
 
-Seed 004 (section 2.6 and Figs. 5-6, 12-13) judges both its Fourier fits and
+Bruzzo et al. (Sports Eng.) (section 2.6 and Figs. 5-6, 12-13) judges both its Fourier fits and
 its model against the measured binding force with three tools, which this
 module provides on top of :mod:`skatesim.metrics` (whose sign convention it
 keeps: differences are ``model - measured``):
 
-* the Pearson correlation ``r_xy`` (seed 003 eq. 20, seed 004 eq. 23):
+* the Pearson correlation ``r_xy`` (Bruzzo et al. 2013 eq. 20, Bruzzo et al. (Sports Eng.) eq. 23):
   :func:`skatesim.metrics.pearson_r`;
 * the residuals and their histogram (Figs. 6 and 8): :func:`residual_histogram`;
 * the Bland-Altman bias and 95 % limits of agreement, ``bias ± 1.96 SD`` of
@@ -71,7 +71,7 @@ def bland_altman(model, measured) -> dict:
 
 
 def residual_histogram(residuals, bins=None) -> tuple[np.ndarray, np.ndarray]:
-    """Histogram of residuals (seed 004 Figs. 6 and 8).
+    """Histogram of residuals (Bruzzo et al. (Sports Eng.) Figs. 6 and 8).
 
     Parameters
     ----------
@@ -96,7 +96,7 @@ def residual_histogram(residuals, bins=None) -> tuple[np.ndarray, np.ndarray]:
 
 
 def agreement(t, model, measured) -> dict:
-    """Everything seed 004 reports for one compared signal.
+    """Everything Bruzzo et al. (Sports Eng.) reports for one compared signal.
 
     Parameters
     ----------

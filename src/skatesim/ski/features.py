@@ -1,6 +1,6 @@
 """Shape features of a force curve, to compare a model with a paper's verbal description.
 
-Seed 004 describes its measured and simulated resultant force by its shape
+Bruzzo et al. (Sports Eng.) describes its measured and simulated resultant force by its shape
 ("a dwell around t = 0.35 s, and a clear push around t = 0.47 s") and its
 vertical component by "a first peak, a valley, a second peak". These
 functions find such features objectively in a sampled curve:

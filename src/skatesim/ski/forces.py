@@ -6,7 +6,7 @@ evaluate point velocities and multipliers, which they get through
 :attr:`system` after the system is built (the force objects must exist
 before the system, the system before the laws can be evaluated).
 
-Snow friction (seed 004 eq. 20, ``F = -mu F_normal``) depends on the normal
+Snow friction (Bruzzo et al. (Sports Eng.) eq. 20, ``F = -mu F_normal``) depends on the normal
 force, which is itself a constraint multiplier of the same equations: the
 snow's vertical reaction on the ski, ``N = -λ_snow`` (``docs/mechanics.md``:
 for ``PointOnSurface``, ``λ = -N``). Because the friction enters the
@@ -25,7 +25,7 @@ __all__ = ["QuadraticDrag", "CoupledSnowFriction"]
 
 
 class QuadraticDrag:
-    """Air drag ``F = -k |v| v`` at a body point, ``k = 1/2 rho C_d A`` (seed 004 eq. 21, seed 003 eq. 21).
+    """Air drag ``F = -k |v| v`` at a body point, ``k = 1/2 rho C_d A`` (Bruzzo et al. (Sports Eng.) eq. 21, Bruzzo et al. 2013 eq. 21).
 
     Parameters
     ----------

@@ -1,6 +1,6 @@
-"""Model ``ski-leg-forward`` (seed 003, Bruzzo et al. 2013): the skier's centre of mass over many strides.
+"""Model ``ski-leg-forward`` (Bruzzo et al. 2013): the skier's centre of mass over many strides.
 
-Three rigid bodies (seed 003 eq. 1): the **ski** (body 1), the **lower
+Three rigid bodies (Bruzzo et al. 2013 eq. 1): the **ski** (body 1), the **lower
 leg** (body 2) and the **upper leg + upper body** (body 3), joined by a
 spherical ankle and a *prismatic* knee (the leg is a telescoping strut whose
 length is the leg extension). The leg's motion relative to the ski is
@@ -10,7 +10,7 @@ line. Strides alternate between the left and the right leg, and the sign of
 the skating angle with them.
 
 ======  =================================================  ====================================================
-eqs     seed 003                                           here
+eqs     Bruzzo et al. 2013                                 here
 ======  =================================================  ====================================================
 C1      ``R_3^1 - f_3^1(t)`` (eq. 3)                       ``PointOnSurface`` (level track, ``f = 0``)
 C2      ``R_1^1 sin phi^1 - R_2^1 cos phi^1`` (eq. 4)      ``PointOnLine`` at the skating angle ``±phi_s``
@@ -35,9 +35,10 @@ leg's three ZXY Euler angles: heading 0 (the leg's plane faces the travel
 direction), roll ``theta^2(t)`` about the travel direction and pitch
 ``psi^2(t)`` forward. That fixes the knee's trajectory relative to the ankle
 and all three rotations, and leaves the glide as the one degree of freedom.
-The legs use ZXY (seed 004's sequence) because ZXZ is singular for a
-vertical leg; the ski keeps seed 003's ZXZ (fixed at its singular ``phi2 =
-0``, which the mechanics core handles).
+The legs use ZXY (the sequence of Bruzzo et al. (Sports Engineering))
+because ZXZ is singular for a vertical leg; the ski keeps Bruzzo et al.
+2013's ZXZ (fixed at its singular ``phi2 = 0``, which the mechanics core
+handles).
 
 Forces (eqs. 18-23): gravity; the push-off force ``F(t)`` in body 3's frame
 along the leg (body +z, ankle -> hip) at body 3's COM (eq. 23,
@@ -46,7 +47,16 @@ x axis against its glide (eq. 22, ``A^1 F_friction``); air drag ``1/2 rho
 C_d A |v| v`` at body 3's COM. ``F`` and ``F_fr`` are prescribed time
 profiles (the paper takes them from the binding measurements and fits them
 with eq. 19); the bundled case uses the representative profiles of
-:func:`representative_inputs`.
+:func:`representative_profiles`.
+
+Data flow (:class:`skatesim.models.base.Model`): a trial of one stride with
+:data:`TRIAL_COLUMNS` -> :func:`inputs_from` (the free-w Fourier fit of
+eq. 19 of every profile, :mod:`skatesim.ski.fitting`) -> :func:`simulate`
+(``params.strides`` alternating strides, :class:`ForwardResult`) ->
+``MODEL.compare`` (the travel velocity against a measured COM velocity
+``com_vx`` / ``com_x`` of the trial, if it has one). The bundled example
+``ski-skating-bruzzo2013`` is one representative stride at 1 kHz with
+Tables 1-2 in its sidecar.
 
 Stride switches: at the end of each stride the other leg lands. The new
 ski is placed so that the hip continues from where it was (the profiles
@@ -56,7 +66,7 @@ is kept, the momentum across it and vertically is taken by the snow, and
 the prescribed relative velocities of the new stride start (an impulsive
 projection onto the new constraints).
 
-Frame: seed 003's global frame (X along the travel, Z up, the ski's line
+Frame: the paper's global frame (X along the travel, Z up, the ski's line
 at ``phi^1`` from X) is the project frame (x forward, y left, z up); a
 positive skating angle is the left ski pointing left, so left strides use
 ``+phi_s`` and right strides ``-phi_s`` with the lower leg's roll and
@@ -69,20 +79,21 @@ import dataclasses
 import functools
 import math
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import numpy as np
 import pandas as pd
 
 from ..errors import ParameterError
+from ..models.base import Comparison, ModelResult
 from ..mechanics import (
     PointForce, PointOnLine, PointOnSurface, PrescribedAngles, PrescribedDistance, Prismatic, RigidBody,
     Spherical, System, baumgarte_gains, simulate as mech_simulate,
 )
 from ..mechanics.rotations import rotation_matrix
-from ..signals.fourier_free import cos_first_coefficients, fit_fourier_free_w
 from . import anthropometry as anth
 from .forces import QuadraticDrag
-from ..parameters import resolve, validate_fields
+from ..parameters import param, parameter_info, resolve, validate_fields
 from .timefunctions import Constant, Linear, Slot
 
 NAME = "ski-leg-forward"
@@ -93,14 +104,18 @@ LEG_AXIS = np.array([0.0, 0.0, 1.0])
 ML_AXIS = np.array([0.0, 1.0, 0.0])
 
 __all__ = ["NAME", "ForwardParams", "PARAMETER_INFO", "resolve_params", "ForwardInputs", "ForwardResult",
-           "representative_inputs", "body_elements", "build_system", "simulate", "side_sign",
-           "closed_form_glide", "to_paper_frame", "from_paper_frame", "RESULT_COLUMNS"]
+           "inputs_from", "fit_profiles", "representative_profiles", "representative_inputs", "body_elements",
+           "build_system", "simulate", "side_sign", "closed_form_glide", "to_paper_frame", "from_paper_frame",
+           "RESULT_COLUMNS", "TRIAL_COLUMNS", "PROFILE_COLUMNS", "MODEL", "SkiLegForward"]
 
 
 # --------------------------------------------------------------------------- parameters
+_T1, _T2 = "Bruzzo et al. 2013 Table 1", "Bruzzo et al. 2013 Table 2"
+
+
 @dataclass(frozen=True)
 class ForwardParams:
-    """Parameters of ``ski-leg-forward`` (SI units; defaults from seed 003 Tables 1-2 where it has them).
+    """Parameters of ``ski-leg-forward`` (SI units; defaults from Bruzzo et al. 2013 Tables 1-2 where it has them).
 
     Parameters
     ----------
@@ -110,7 +125,8 @@ class ForwardParams:
         m (Table 1: 0.6, 0.5). The leg extension ``l_ex`` may not exceed
         their sum plus the ankle height.
     phase_time : float
-        Duration of one stride (push-off phase), s (Table 2: 0.59).
+        Duration of one stride (push-off phase), s (Table 2: 0.59), for
+        profiles without a time base; a trial's stride spans the trial.
     skating_angle : float
         ``|phi^1|``, rad (Table 2: ±15 deg); left strides ``+``, right ``-``.
     initial_speed : float
@@ -118,37 +134,47 @@ class ForwardParams:
     strides : float
         Number of strides (Table 2: 30); an integer.
     ski_weight : float
-        Ski plus binding weight, N (seed 003 does not print it; seed 004
-        Table 2's 24 N for the same equipment).
+        Ski plus binding weight, N (Bruzzo et al. 2013 does not print it;
+        Bruzzo et al. (Sports Engineering) Table 2's 24 N for the same equipment).
     drag_coefficient : float
-        ``C_d``, - (seed 003: 0.5).
+        ``C_d``, - (Bruzzo et al. 2013: 0.5).
     frontal_area : float
         ``A``, m² (not printed: "the rectangular dimensions of the upper
         body"; 0.45 m shoulder width x 0.8 m trunk and head = 0.36 m²).
     air_density : float
-        kg/m³ (not printed; seed 004 Table 2's 1.316 for the same ski tunnel).
+        kg/m³ (not printed; Bruzzo et al. (Sports Engineering) Table 2's
+        1.316 for the same ski tunnel).
     ankle_height : float
         Ankle above the running surface, m (not printed; 0.10 m).
     g : float
         m/s².
     """
 
-    mass: float = 80.0
-    upper_leg_length: float = 0.6
-    lower_leg_length: float = 0.5
-    phase_time: float = 0.59
-    skating_angle: float = math.radians(15.0)
-    initial_speed: float = 0.0
-    strides: float = 30.0
-    ski_weight: float = 24.0
-    drag_coefficient: float = 0.5
-    frontal_area: float = 0.36
-    air_density: float = 1.316
-    ankle_height: float = 0.10
-    g: float = 9.81
+    mass: float = param(80.0, "kg", (30.0, 150.0), _T1, doc="skier mass")
+    upper_leg_length: float = param(0.6, "m", (0.2, 1.0), _T1, doc="upper leg (hip - knee)")
+    lower_leg_length: float = param(0.5, "m", (0.2, 1.0), _T1, doc="lower leg (knee - ankle)")
+    phase_time: float = param(0.59, "s", (0.1, 3.0), _T2,
+                              doc="stride duration of profiles without a time base (a trial's span otherwise)")
+    skating_angle: float = param(math.radians(15.0), "rad", (0.0, 0.8), _T2 + " (±15 deg)",
+                                 doc="ski heading from the travel direction (magnitude)")
+    initial_speed: float = param(0.0, "m/s", (0.0, 15.0), _T2, doc="speed along the first ski at t = 0")
+    strides: float = param(30.0, "-", (1.0, 1000.0), _T2, doc="number of strides (whole number)")
+    ski_weight: float = param(24.0, "N", (1.0, 100.0),
+                              "Bruzzo et al. (Sports Engineering) Table 2 (same equipment; Bruzzo et al. 2013 "
+                              "does not print it)", doc="weight of ski plus binding")
+    drag_coefficient: float = param(0.5, "-", (0.0, 2.0), "Bruzzo et al. 2013 (after its ref. 10)",
+                                    doc="air drag coefficient C_d")
+    frontal_area: float = param(0.36, "m^2", (0.0, 1.5),
+                                "assumed: upper-body rectangle 0.45 m x 0.8 m (Bruzzo et al. 2013 prints no value)",
+                                doc="frontal area A")
+    air_density: float = param(1.316, "kg/m^3", (0.9, 1.5),
+                               "Bruzzo et al. (Sports Engineering) Table 2 (same tunnel; Bruzzo et al. 2013 prints "
+                               "no value)", doc="air density")
+    ankle_height: float = param(0.10, "m", (0.0, 0.3), "assumed (not printed)", doc="ankle above the running surface")
+    g: float = param(9.81, "m/s^2", (9.7, 9.9), "standard", doc="gravitational acceleration")
 
     def __post_init__(self) -> None:
-        validate_fields(self, PARAMETER_INFO)
+        validate_fields(self)
         if self.strides != int(self.strides):
             raise ParameterError(f"strides must be a whole number, got {self.strides:g}")
 
@@ -163,39 +189,20 @@ class ForwardParams:
         return 0.5 * self.air_density * self.drag_coefficient * self.frontal_area
 
 
-_T1, _T2 = "seed 003 Table 1", "seed 003 Table 2"
-
-#: Unit, default, physical range and source of every parameter.
-PARAMETER_INFO = {
-    "mass": {"unit": "kg", "default": 80.0, "range": (30.0, 150.0), "source": _T1},
-    "upper_leg_length": {"unit": "m", "default": 0.6, "range": (0.2, 1.0), "source": _T1},
-    "lower_leg_length": {"unit": "m", "default": 0.5, "range": (0.2, 1.0), "source": _T1},
-    "phase_time": {"unit": "s", "default": 0.59, "range": (0.1, 3.0), "source": _T2},
-    "skating_angle": {"unit": "rad", "default": math.radians(15.0), "range": (0.0, 0.8), "source": _T2 + " (±15 deg)"},
-    "initial_speed": {"unit": "m/s", "default": 0.0, "range": (0.0, 15.0), "source": _T2},
-    "strides": {"unit": "-", "default": 30.0, "range": (1.0, 1000.0), "source": _T2},
-    "ski_weight": {"unit": "N", "default": 24.0, "range": (1.0, 100.0),
-                   "source": "seed 004 Table 2 (same equipment; seed 003 does not print it)"},
-    "drag_coefficient": {"unit": "-", "default": 0.5, "range": (0.0, 2.0), "source": "seed 003 (after its ref. 10)"},
-    "frontal_area": {"unit": "m^2", "default": 0.36, "range": (0.0, 1.5),
-                     "source": "assumed: upper-body rectangle 0.45 m x 0.8 m (seed 003 prints no value)"},
-    "air_density": {"unit": "kg/m^3", "default": 1.316, "range": (0.9, 1.5),
-                    "source": "seed 004 Table 2 (same tunnel; seed 003 prints no value)"},
-    "ankle_height": {"unit": "m", "default": 0.10, "range": (0.0, 0.3), "source": "assumed (not printed)"},
-    "g": {"unit": "m/s^2", "default": 9.81, "range": (9.7, 9.9), "source": "standard"},
-}
+#: Unit, default, physical range and source of every parameter (from the fields).
+PARAMETER_INFO = parameter_info(ForwardParams)
 
 
-def resolve_params(overrides=None, case_values=None):
-    """``ForwardParams`` from user overrides, a case's values and the defaults, with sources."""
-    return resolve(ForwardParams, PARAMETER_INFO, NAME, overrides, case_values=case_values)
+def resolve_params(overrides=None, case_values=None, metadata=None):
+    """``ForwardParams`` from user overrides, a case's (or trial's) values, the trial's mass and the defaults."""
+    return resolve(ForwardParams, None, NAME, overrides, metadata, case_values=case_values)
 
 
 # --------------------------------------------------------------------------- frames
 def side_sign(side: str) -> float:
     """Sign of the skating angle, the leg heading and the roll for a stride of the given leg.
 
-    The profiles are given for a **left** stride (seed 003's positive
+    The profiles are given for a **left** stride (the paper's positive
     skating angle, the left ski pointing left). The right stride is its
     mirror image ``y -> -y``: skating angle, leg heading and roll change
     sign, the pitch does not (:func:`skatesim.ski.inverse.mirror_angles`).
@@ -214,7 +221,7 @@ def side_sign(side: str) -> float:
 
 
 def to_paper_frame(xyz, side: str):
-    """Project frame -> seed 003's frame of a *left* stride (``y -> -y`` for a right stride)."""
+    """Project frame -> the paper's frame of a *left* stride (``y -> -y`` for a right stride)."""
     xyz = np.array(xyz, dtype=float)
     if side_sign(side) < 0:
         xyz[..., 1] *= -1.0
@@ -255,9 +262,20 @@ def body_elements(params: ForwardParams, sex: str = "male") -> dict:
 
 
 # --------------------------------------------------------------------------- inputs
+#: Profile name (of :class:`ForwardInputs`) -> trial column (the model's required signals).
+PROFILE_COLUMNS = {"roll": "lower_leg_roll", "pitch": "lower_leg_pitch", "extension": "leg_extension",
+                   "push_force": "leg_push_force", "friction_force": "ski_friction_force"}
+
+#: Trial signals the model needs: one stride of the lower leg's roll and pitch (rad), the leg
+#: extension ski origin - hip (m), the push-off force along the leg (N) and the snow friction (N).
+TRIAL_COLUMNS = tuple(PROFILE_COLUMNS.values())
+
+_UNITS = {"roll": "rad", "pitch": "rad", "extension": "m", "push_force": "N", "friction_force": "N"}
+
+
 @dataclass(frozen=True, eq=False)
 class ForwardInputs:
-    """Prescribed profiles of one (left) stride, ``t`` in ``[0, phase_time]`` s.
+    """Prescribed profiles of one (left) stride, ``t`` in ``[0, T]`` s from the start of the stride.
 
     Attributes
     ----------
@@ -276,8 +294,16 @@ class ForwardInputs:
     fits : dict
         How each profile was obtained (eq. 19 coefficients, Pearson r).
     samples : pandas.DataFrame or None
-        The sampled profiles the fits were made from (for the report).
+        The sampled profiles the fits were made from (left-stride convention, for the report).
     source : str
+    side : {"l", "r"}
+        The leg of the recorded stride (the first simulated stride by default);
+        the profiles are stored as a left stride (a right one is mirrored).
+    phase_time : float or None
+        Stride duration ``T``, s: the trial's span; None: ``params.phase_time``.
+    measured : dict
+        Measured counterparts in the trial: ``{"travel_velocity": m/s, "travel_velocity_source": column}``.
+    notes : dict
     """
 
     roll: object
@@ -288,16 +314,113 @@ class ForwardInputs:
     fits: dict = field(default_factory=dict)
     samples: object = None
     source: str = ""
+    side: str = "l"
+    phase_time: float | None = None
+    measured: dict = field(default_factory=dict)
+    notes: dict = field(default_factory=dict)
 
     def __post_init__(self):
         for name in ("roll", "pitch", "extension", "push_force", "friction_force"):
             if not callable(getattr(self, name)):
                 raise ParameterError(f"ForwardInputs.{name} must be a function f(t, deriv=0)")
+        side_sign(self.side)
+        if self.phase_time is not None and not (np.isfinite(self.phase_time) and self.phase_time > 0):
+            raise ParameterError(f"phase_time must be a positive number of seconds, got {self.phase_time!r}")
+
+
+def fit_profiles(samples: pd.DataFrame, *, n_harmonics: int = 3, source: str = "", side: str = "l",
+                 phase_time: float | None = None, measured: dict | None = None,
+                 notes: dict | None = None) -> ForwardInputs:
+    """:class:`ForwardInputs` from sampled profiles, each fitted with the free-w Fourier series of eq. 19.
+
+    Parameters
+    ----------
+    samples : pandas.DataFrame
+        ``time`` (s from the start of the stride) and ``roll, pitch,
+        extension, push_force, friction_force`` (left-stride convention; SI).
+    n_harmonics : int, default 3
+    source, side, phase_time, measured, notes
+        Stored in the inputs (see :class:`ForwardInputs`).
+    """
+    from .fitting import fit_signal
+
+    t = samples["time"].to_numpy(dtype=float)
+    fits, series = {}, {}
+    for name in PROFILE_COLUMNS:
+        series[name], fits[name] = fit_signal(t, samples[name].to_numpy(dtype=float), n_harmonics,
+                                              name=PROFILE_COLUMNS[name], unit=_UNITS[name])
+    return ForwardInputs(roll=series["roll"], pitch=series["pitch"], extension=series["extension"],
+                         push_force=series["push_force"], friction_force=series["friction_force"],
+                         fits=fits, samples=samples, source=source, side=side, phase_time=phase_time,
+                         measured=dict(measured or {}), notes={"n_harmonics": int(n_harmonics), **(notes or {})})
+
+
+def inputs_from(trial, *, n_harmonics: int = 3, side: str | None = None) -> ForwardInputs:
+    """The model's inputs from a trial of one stride: the free-w Fourier fit (eq. 19) of every profile.
+
+    Parameters
+    ----------
+    trial : Trial
+        One stride (any rate and duration; ``t = 0`` at its first sample)
+        with :data:`TRIAL_COLUMNS`; optionally a measured ``com_vx`` (m/s)
+        or ``com_x`` (m) of the skier's centre of mass for the comparison of
+        the travel velocity.
+    n_harmonics : int, default 3
+        Harmonics of each fit (Bruzzo et al. 2013: 3).
+    side : {"l", "r"}, optional
+        The leg of the stride; default the metadata's ``side``, else ``"l"``.
+        A right stride is mirrored into the left-stride convention (roll
+        negated); the simulation starts with that leg.
+
+    Returns
+    -------
+    ForwardInputs
+
+    Raises
+    ------
+    MissingSignalError
+        The trial lacks profile columns (all missing ones are named).
+    UnitsError
+        Angles beyond 2 pi (degrees).
+    ParameterError
+        A negative leg extension or friction force.
+    """
+    from .trials import check_angles, pushing_side, record_times
+
+    trial.require(*TRIAL_COLUMNS, model=NAME)
+    check_angles(trial, ("lower_leg_roll", "lower_leg_pitch"), NAME)
+    side = pushing_side(side, trial.metadata)
+    t0, tau, span = record_times(trial)
+    data = {name: np.asarray(trial[col], dtype=float) for name, col in PROFILE_COLUMNS.items()}
+    if np.any(data["extension"] <= 0):
+        raise ParameterError(f"model {NAME}: leg_extension of trial {trial.name!r} must be positive (m)")
+    if np.any(data["friction_force"] < 0):
+        raise ParameterError(f"model {NAME}: ski_friction_force of trial {trial.name!r} must be >= 0 (N, the "
+                             "magnitude of the friction against the glide)")
+    if side == "r":
+        data["roll"] = -data["roll"]
+    samples = pd.DataFrame({"time": tau, **data})
+    measured = {}
+    if "com_vx" in trial:
+        measured = {"travel_velocity": float(np.mean(trial["com_vx"])), "travel_velocity_source": "mean of com_vx"}
+    elif "com_x" in trial:
+        x = trial["com_x"]
+        measured = {"travel_velocity": float((x[-1] - x[0]) / span),
+                    "travel_velocity_source": "(com_x[-1] - com_x[0]) / duration"}
+    notes = {"side": side, "t0": t0, "span": span, "sample_rate": float(trial.sample_rate),
+             "samples": trial.n_samples,
+             "fit": "free-w Fourier series (Bruzzo et al. 2013 eq. 19, cos-first), skatesim.ski.fitting.fit_signal",
+             "frame": "right stride mirrored into the left-stride convention (roll negated)" if side == "r"
+             else "left stride"}
+    return fit_profiles(samples, n_harmonics=n_harmonics, side=side, phase_time=span, measured=measured, notes=notes,
+                        source=f"trial {trial.name!r}: one stride fitted with the free-w Fourier series of eq. 19 "
+                               f"({int(n_harmonics)} harmonics)")
 
 
 #: Representative resultant leg force of one push, (phase fraction, force / body weight): a skating
-#: resultant as seed 004 describes its measured one - a touch-down peak, a valley while gliding, a
-#: dwell, the push peak at 85 % of the phase (0.47 of 0.55 s), the mean near the body weight.
+#: resultant as Bruzzo et al. (Sports Engineering) describe their measured one - a touch-down peak,
+#: a valley while gliding, a dwell, the push peak at 85 % of the phase (0.47 of 0.55 s), the mean
+#: near the body weight.
 PUSH_SHAPE = ((0.0, 0.55), (0.1, 0.95), (0.22, 1.1), (0.4, 0.9), (0.5, 0.82), (0.64, 0.88), (0.75, 1.1),
               (0.85, 1.35), (0.93, 1.15), (1.0, 0.6))
 
@@ -312,8 +435,9 @@ HIP_DIP = 0.05
 LIFT_OFF_EXTENSION = 0.97
 
 
-def _seed004_leg_direction(n: int = 1101):
-    """Roll and pitch of the ankle -> hip line of the seed 004 case (Tables 3-4, kinematics only).
+def _sports_engineering_leg_direction(n: int = 1101):
+    """Roll and pitch of the ankle -> hip line of the Bruzzo et al. (Sports Engineering) case (Tables 3-4,
+    kinematics only).
 
     The hip is ``L2 A(phi2, theta2, psi2) e_z + L3 A(phi2, theta2, psi3) e_x``
     from the ankle (the revolute knee of ``ski-leg-inverse``); no dynamics
@@ -334,49 +458,56 @@ def _seed004_leg_direction(n: int = 1101):
     return t / p.duration, roll, pitch
 
 
-def representative_inputs(params: ForwardParams, *, n_harmonics: int = 3, rate: float = 1000.0) -> ForwardInputs:
-    """The documented representative profiles of the bundled seed 003 case, fitted with eq. 19.
+def representative_profiles(params: ForwardParams, *, rate: float = 1000.0) -> pd.DataFrame:
+    """The documented representative stride of the bundled Bruzzo et al. 2013 case, sampled.
 
-    Seed 003 drives its model with measured push-off and friction forces and
-    measured leg kinematics, none of which it prints. The representative
-    stride (``tau = t / T`` the phase fraction, all sampled at ``rate`` Hz
-    and fitted with the free-w Fourier series of eq. 19, as the paper does):
+    Bruzzo et al. 2013 drives its model with measured push-off and friction
+    forces and measured leg kinematics, none of which it prints. The
+    representative stride (``tau = t / T`` the phase fraction, ``T =
+    params.phase_time``, sampled at ``rate`` Hz):
 
     * leg direction: roll and pitch at constant rates from the touch-down
-      to the lift-off posture of the ankle-hip line of the seed 004 case
-      (same group, same technique; Tables 3-4 turned into the hip position
-      by the revolute-knee kinematics: roll -11.3 -> 29.0 deg, pitch
-      -6.4 -> 15.0 deg);
+      to the lift-off posture of the ankle-hip line of the Bruzzo et al.
+      (Sports Engineering) case (same group, same technique; Tables 3-4
+      turned into the hip position by the revolute-knee kinematics: roll
+      -11.3 -> 29.0 deg, pitch -6.4 -> 15.0 deg);
     * hip height ``H = H0 - 0.05 sin²(pi tau)`` (a dip while gliding, back
       to the start height at lift-off so that strides join continuously),
       ``H0`` such that the leg is at 97 % of its length at lift-off; the leg
       extension ``l_ex`` follows from ``H`` and the leg direction;
     * push-off force ``F = m g s(tau)``, ``s`` the monotone cubic through
       :data:`PUSH_SHAPE` (touch-down peak, glide valley, dwell, push peak
-      at 85 % of the phase as seed 004 describes its measured resultant);
+      at 85 % of the phase as Bruzzo et al. (Sports Engineering) describe
+      their measured resultant);
     * friction ``F_fr = 0.025 F cos(roll) cos(pitch)`` (``mu`` times the
       vertical part of the leg force; :data:`FRICTION_MU`).
 
     Parameters
     ----------
     params : ForwardParams
-    n_harmonics : int, default 3
     rate : float, default 1000
-        Sampling rate of the profiles, Hz (the papers' 1 kHz).
+        Sampling rate, Hz (the papers' 1 kHz).
 
     Returns
     -------
-    ForwardInputs
+    pandas.DataFrame
+        ``time`` (s), ``roll``, ``pitch`` (rad), ``extension`` (m),
+        ``push_force``, ``friction_force`` (N), ``hip_height`` (m).
+
+    Raises
+    ------
+    ParameterError
+        The profile would over-extend the leg.
     """
     from scipy.interpolate import PchipInterpolator
 
     T = params.phase_time
-    t = np.arange(0.0, T + 0.5 / rate, 1.0 / rate)
+    t = np.arange(int(round(T * rate)) + 1) / float(rate)
     tau = t / T
-    _, roll4, pitch4 = _seed004_leg_direction()
-    # constant angular rates between the touch-down and lift-off postures of the seed 004 case: the
-    # simplest profile through the two published postures (its fitted rates near the window ends are
-    # end effects of the Fourier fits, see docs/models/ski-leg-inverse.md)
+    _, roll4, pitch4 = _sports_engineering_leg_direction()
+    # constant angular rates between the touch-down and lift-off postures of the Bruzzo et al. (Sports
+    # Engineering) case: the simplest profile through the two published postures (its fitted rates near
+    # the window ends are end effects of the Fourier fits, see docs/models/ski-leg-inverse.md)
     roll = roll4[0] + (roll4[-1] - roll4[0]) * tau
     pitch = pitch4[0] + (pitch4[-1] - pitch4[0]) * tau
     uz = np.cos(roll) * np.cos(pitch)
@@ -387,23 +518,29 @@ def representative_inputs(params: ForwardParams, *, n_harmonics: int = 3, rate: 
     d = (H - ha) / uz                                  # ankle -> hip along the leg
     u = np.column_stack([np.sin(pitch), -np.sin(roll) * np.cos(pitch), uz])
     ext = np.linalg.norm(np.array([0.0, 0.0, ha]) + d[:, None] * u, axis=1)
+    if np.max(ext) > leg + ha:
+        raise ParameterError("the representative leg extension exceeds the leg length; lengthen the legs")
     shape = PchipInterpolator(*np.array(PUSH_SHAPE).T)
     push = params.mass * params.g * shape(tau)
     fric = FRICTION_MU * push * uz
-    samples = pd.DataFrame({"time": t, "roll": roll, "pitch": pitch, "extension": ext, "push_force": push,
-                            "friction_force": fric, "hip_height": H})
-    fits, series = {}, {}
-    for name in ("roll", "pitch", "extension", "push_force", "friction_force"):
-        s, w, r = fit_fourier_free_w(t, samples[name].to_numpy(), n_harmonics)
-        series[name] = s
-        fits[name] = {"n_harmonics": n_harmonics, "w": w, "pearson_r": r, "rms": s.rms,
-                      **{k: v for k, v in cos_first_coefficients(s).items() if k != "w"}}
-    if np.max(series["extension"](t)) > leg + ha:
+    return pd.DataFrame({"time": t, "roll": roll, "pitch": pitch, "extension": ext, "push_force": push,
+                         "friction_force": fric, "hip_height": H})
+
+
+def representative_inputs(params: ForwardParams, *, n_harmonics: int = 3, rate: float = 1000.0) -> ForwardInputs:
+    """:func:`representative_profiles` fitted with eq. 19 (:func:`fit_profiles`): the bundled case's inputs.
+
+    The same as ``MODEL.inputs_from`` of the bundled trial
+    ``ski-skating-bruzzo2013`` (which stores these samples), except that the
+    stride duration is ``params.phase_time`` rather than the trial's span.
+    """
+    samples = representative_profiles(params, rate=rate)
+    inputs = fit_profiles(samples, n_harmonics=n_harmonics,
+                          source="representative profiles (docs/models/ski-leg-forward.md), eq. 19 fits")
+    leg = params.lower_leg_length + params.upper_leg_length + params.ankle_height
+    if np.max(inputs.extension(samples["time"].to_numpy())) > leg:
         raise ParameterError("the representative leg extension exceeds the leg length; lengthen the legs")
-    return ForwardInputs(roll=series["roll"], pitch=series["pitch"], extension=series["extension"],
-                         push_force=series["push_force"], friction_force=series["friction_force"],
-                         fits=fits, samples=samples,
-                         source="representative profiles (docs/models/ski-leg-forward.md), eq. 19 fits")
+    return inputs
 
 
 # --------------------------------------------------------------------------- system
@@ -525,12 +662,14 @@ def closed_form_glide(t, v0: float, mass: float, friction: float, k: float):
 RESULT_COLUMNS = ("time", "com_x", "com_y", "com_z", "com_vx", "com_vy", "com_vz")
 
 
-@dataclass(frozen=True, eq=False)
-class ForwardResult:
-    """Output of :func:`simulate`.
+@dataclass(frozen=True, kw_only=True, eq=False)
+class ForwardResult(ModelResult):
+    """Output of :func:`simulate` (:class:`skatesim.models.base.ModelResult`).
 
     Attributes
     ----------
+    t : ndarray, shape (N,)
+        Output times, s (each switch time twice, see ``table``).
     table : pandas.DataFrame
         ``time, com_x, com_y, com_z, com_vx, com_vy, com_vz`` (the skier's
         centre of mass: lower + upper leg bodies, project frame), then
@@ -539,26 +678,60 @@ class ForwardResult:
         (N, along the leg), ``friction_force`` (N, along the ski's x axis, signed), ``hip_x/y/z``,
         ``ankle_x/y/z``, ``knee_x/y/z`` (top of the shank, ``lower_leg_length`` up the leg axis),
         ``drag_x/y/z``, ``ski_speed``, ``leg_extension``, ``roll``, ``pitch``,
-        ``snow_normal``, ``kinetic_energy``, ``residual_position``, ``residual_velocity``.
-        The touch-down is instantaneous, so each switch time appears twice:
-        the last state of the old stride and the first of the new one.
+        ``snow_normal``, ``kinetic_energy``, ``push_power``, ``friction_power``,
+        ``drag_power``, ``residual_position``, ``residual_velocity``; units in
+        ``attrs["units"]``. The touch-down is instantaneous, so each switch
+        time appears twice: the last state of the old stride and the first of
+        the new one.
+    data : pandas.DataFrame
+        The same without units.
     travel_velocity : float
         Mean forward COM velocity over the last strides, m/s (:attr:`settings`).
     strides : list of dict
         Per stride: side, start/end time, mean ``com_vx``, kinetic energy before
         and after the touch-down at its start.
+    masses : dict
+        Body -> mass, kg.
+    settings : dict
+        Conventions and the travel velocity's definition.
+    energy : dict
+        Work of push, friction, drag, touch-down losses, kinetic energies, and
+        the rest (work of the prescribed motion and gravity), J.
+    residuals : dict
+        Maximum constraint residuals.
+    measured : pandas.DataFrame
+        ``time`` only (the model has no measured counterpart on its time base).
+    inputs : pandas.DataFrame
+        The stride's samples and their eq. 19 fits (``{name}_fit``).
+    warnings : list of str
     """
 
-    table: pd.DataFrame
+    data: pd.DataFrame
     travel_velocity: float
     strides: list
     masses: dict
     settings: dict
-    energy: dict
     residuals: dict
     measured: pd.DataFrame
     inputs: pd.DataFrame
     warnings: list = field(default_factory=list)
+    #: ``stride`` is a count (the grammar of skatesim.columns does not know it).
+    unit_overrides: ClassVar[dict] = {"stride": "-"}
+
+    def _table(self) -> pd.DataFrame:
+        return self.data.copy()
+
+
+def _check_extension(inputs: ForwardInputs, params: ForwardParams, T: float) -> None:
+    """The prescribed leg extension must fit the leg (shank + thigh + ankle height) over the stride."""
+    tt = np.linspace(0.0, T, 201)
+    ext = np.asarray(inputs.extension(tt), dtype=float)
+    leg = params.lower_leg_length + params.upper_leg_length + params.ankle_height
+    if np.max(ext) > leg:
+        k = int(np.argmax(ext))
+        raise ParameterError(f"the leg extension reaches {ext[k]:.3f} m at {tt[k]:.3f} s of the stride, more than the "
+                             f"leg allows ({leg:.3f} m = lower_leg_length + upper_leg_length + ankle_height); "
+                             "check the extension or set the segment lengths (--set)")
 
 
 def _momentum(sysm, q, qd, masses):
@@ -597,7 +770,7 @@ def _stride_start(comp: _Compiled, p: ForwardParams, inputs: ForwardInputs, side
     return q, qd_p + s_dot * J, e, offset
 
 
-def simulate(inputs: ForwardInputs, params: ForwardParams, *, h: float = 5e-3, first_side: str = "l",
+def simulate(inputs: ForwardInputs, params: ForwardParams, *, h: float = 5e-3, first_side: str | None = None,
              output_every: int = 2, last_strides: int = 10) -> ForwardResult:
     """Run ``params.strides`` alternating strides from the initial speed.
 
@@ -608,13 +781,14 @@ def simulate(inputs: ForwardInputs, params: ForwardParams, *, h: float = 5e-3, f
     params : ForwardParams
     h : float, default 5e-3
         RK4 step, s.
-    first_side : {"l", "r"}
+    first_side : {"l", "r"}, optional
+        Leg of the first stride; default the inputs' (the trial's) side.
     output_every : int, default 2
         Keep every k-th step in the output.
     last_strides : int, default 10
         The travel velocity is the mean forward COM velocity over the last
         ``min(last_strides, strides // 2)`` strides (at least one), after the
-        velocity has settled (seed 003: "after the velocity of the skier
+        velocity has settled (Bruzzo et al. 2013: "after the velocity of the skier
         model remained constant").
 
     Returns
@@ -625,12 +799,14 @@ def simulate(inputs: ForwardInputs, params: ForwardParams, *, h: float = 5e-3, f
         raise ParameterError(f"inputs must be ForwardInputs, got {type(inputs).__name__}")
     if not isinstance(params, ForwardParams):
         raise ParameterError(f"params must be ForwardParams, got {type(params).__name__}")
+    first_side = inputs.side if first_side is None else first_side
     side_sign(first_side)
+    T = params.phase_time if inputs.phase_time is None else float(inputs.phase_time)
+    _check_extension(inputs, params, T)
     comp = build_system(params)
     sysm = comp.system
     masses = {b: comp.bodies[b].mass for b in BODIES}
     M = sum(masses.values())
-    T = params.phase_time
     n_strides = int(params.strides)
     alpha, beta = baumgarte_gains(h)
     side = first_side
@@ -696,9 +872,16 @@ def simulate(inputs: ForwardInputs, params: ForwardParams, *, h: float = 5e-3, f
             inp[f"{name}_fit"] = np.asarray(getattr(inputs, name)(t_s), dtype=float)
     if travel <= 0:
         warnings.append("the skier does not move forward on average")
-    return ForwardResult(table, travel, strides, masses, settings, energy,
-                         {"max_position": max_res["position"], "max_velocity": max_res["velocity"]},
-                         measured, inp, warnings)
+    settings["first_side"] = first_side
+    settings["phase_time"] = T
+    diag = {"h": float(h), "method": "RK4", "baumgarte_alpha": alpha, "baumgarte_beta": beta,
+            "max_residual_position": max_res["position"], "max_residual_velocity": max_res["velocity"],
+            "phase_time": T, "strides": n_strides}
+    return ForwardResult(t=table["time"].to_numpy(), data=table, travel_velocity=travel, strides=strides,
+                         masses=masses, settings=settings, energy=energy,
+                         residuals={"max_position": max_res["position"], "max_velocity": max_res["velocity"]},
+                         measured=measured, inputs=inp, warnings=warnings, diagnostics=diag,
+                         success=travel > 0, message="" if travel > 0 else "the skier does not move forward")
 
 
 def _stride_frame(comp: _Compiled, res, k: int, side: str, T: float, offset) -> pd.DataFrame:
@@ -768,3 +951,68 @@ def _stride_frame(comp: _Compiled, res, k: int, side: str, T: float, offset) -> 
     cols["residual_position"] = np.max(np.abs(res.residuals["position"]), axis=1)
     cols["residual_velocity"] = np.max(np.abs(res.residuals["velocity"]), axis=1)
     return pd.DataFrame(cols)
+
+
+# --------------------------------------------------------------------------- model object
+def compare_travel_velocity(result: ForwardResult, inputs: ForwardInputs) -> Comparison:
+    """The model's travel velocity against the trial's measured mean COM velocity (``com_vx`` or ``com_x``)."""
+    v_m = inputs.measured.get("travel_velocity")
+    if v_m is None:
+        return Comparison.empty("the trial has no measured centre-of-mass motion (com_vx, m/s, or com_x, m) to "
+                                "compare the travel velocity with")
+    v = float(result.travel_velocity)
+    row = {"unit": "m/s", "model": v, "measured": v_m, "difference": v - v_m,
+           "relative_difference": (v - v_m) / v_m if v_m else None,
+           "measured_from": inputs.measured.get("travel_velocity_source")}
+    df = pd.DataFrame.from_dict({"travel_velocity": row}, orient="index")
+    df.index.name = "variable"
+    return Comparison(table=df, objective=v - v_m, objective_name="travel velocity, model - measured (m/s)",
+                      details={"travel_velocity": row})
+
+
+class SkiLegForward:
+    """The ``ski-leg-forward`` model object (:class:`skatesim.models.base.Model`)."""
+
+    name = NAME
+    Params = ForwardParams
+    PARAMETER_INFO = PARAMETER_INFO
+    references = ("bruzzo2013",)
+    report = "ski"
+    description = "skier's centre of mass over many strides from one prescribed stride (Bruzzo et al. 2013)"
+    #: Trial signals the model needs.
+    required = TRIAL_COLUMNS
+
+    def __repr__(self) -> str:
+        return f"<skatesim model {self.name!r}: {self.description}>"
+
+    def resolve_params(self, overrides=None, metadata=None):
+        """Overrides, then the trial's ``parameters`` (with their sources), its mass, then the defaults."""
+        from .trials import trial_parameters
+        return resolve_params(overrides, trial_parameters(metadata, PARAMETER_INFO), metadata)
+
+    def inputs_from(self, trial, *, n_harmonics: int = 3, side: str | None = None) -> ForwardInputs:
+        return inputs_from(trial, n_harmonics=n_harmonics, side=side)
+
+    def initial_state(self, inputs, params):
+        """Nothing to fit: the run starts at ``initial_speed`` (Table 2: from rest)."""
+        return inputs
+
+    def simulate(self, inputs, params, *, h: float = 5e-3, first_side: str | None = None, output_every: int = 2,
+                 last_strides: int = 10) -> ForwardResult:
+        return simulate(inputs, params, h=h, first_side=first_side, output_every=output_every,
+                        last_strides=last_strides)
+
+    def compare(self, result, inputs) -> Comparison:
+        return compare_travel_velocity(result, inputs)
+
+    def tables(self, inputs, result) -> dict:
+        """``measured`` (time only) and ``inputs`` (the stride's samples and fits, stride time base)."""
+        return {"measured": result.measured, "inputs": result.inputs}
+
+    def summarize(self, trial, inputs, params, provenance, result, comparison, settings) -> dict:
+        from .summary import forward_summary
+        return forward_summary(trial, inputs, params, provenance, result, comparison, settings)
+
+
+#: The ``ski-leg-forward`` model (registered in :data:`skatesim.models.MODELS`).
+MODEL = SkiLegForward()

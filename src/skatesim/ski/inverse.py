@@ -1,15 +1,15 @@
-"""Model ``ski-leg-inverse`` (seed 004, Bruzzo et al.): the force a skier's leg exerts on the ski.
+"""Model ``ski-leg-inverse`` (Bruzzo et al., Sports Engineering): the force a skier's leg exerts on the ski.
 
-Three rigid bodies in absolute coordinates (ZXY Euler angles, seed 004
-eq. 3): the **ski** (body 1, ski plus force binding), the **lower leg**
-(body 2, shank, with the foot as a point mass at the ankle) and the **upper
-leg** (body 3, thigh, with the rest of the body as a point mass at the hip,
-"the upper body mass concentrated at the top of the upper leg"). 17
-constraint equations (appendix 1) leave one degree of freedom, the ski's
-glide along its line:
+Three rigid bodies in absolute coordinates (ZXY Euler angles, eq. 3 of
+Bruzzo et al. (Sports Engineering)): the **ski** (body 1, ski plus force
+binding), the **lower leg** (body 2, shank, with the foot as a point mass at
+the ankle) and the **upper leg** (body 3, thigh, with the rest of the body
+as a point mass at the hip, "the upper body mass concentrated at the top of
+the upper leg"). 17 constraint equations (appendix 1) leave one degree of
+freedom, the ski's glide along its line:
 
 ======  ==============================================  ==========================================
-eqs     seed 004                                        here
+eqs     Bruzzo et al. (Sports Engineering)              here
 ======  ==============================================  ==========================================
 C1      ``R_3^1 - f_3^1(t)`` (track height)             ``PointOnSurface``: ``z = v_z t`` (Table 2 rate)
 C2      ``R_1^1 sin phi^1 - R_2^1 cos phi^1``           ``PointOnLine`` at the skating angle
@@ -28,6 +28,16 @@ the motion, :class:`~skatesim.ski.forces.CoupledSnowFriction`), and air drag
 ``1/2 rho C_d A |v| v`` on body 3 at its centre of mass. The output is the
 ankle reaction: the force the leg exerts on the ski and its global x
 (propulsive), y (lateral) and z (vertical) components (Figs. 14-16).
+
+Data flow (:class:`skatesim.models.base.Model`): a trial with the segment
+angles (:data:`TRIAL_COLUMNS`, rad) -> :func:`inputs_from` (the free-w
+Fourier fit of eq. 22 of every angle, :mod:`skatesim.ski.fitting`) ->
+:func:`simulate` (pure dynamics, :class:`InverseResult`) -> ``MODEL.compare``
+(Pearson r and Bland-Altman against measured binding forces
+:data:`MEASURED_FORCE_COLUMNS`, if the trial has them; add them with
+:func:`with_measured_forces`). The bundled example
+``ski-skating-bruzzo2016`` is the published case (Tables 3-4 sampled at
+500 Hz, Table 2 in its sidecar).
 
 Geometry the paper leaves implicit (chosen so that the Table 3-4 angles
 give an anatomically plausible leg; see ``docs/models/ski-leg-inverse.md``):
@@ -53,7 +63,7 @@ Sign of the outputs: ``force_propulsive``, ``force_lateral``,
 (columns ``leg_on_ski_x/y/z``): so ``force_vertical`` is positive while the
 leg presses the ski down (about the body weight), ``force_propulsive``
 positive when it drives the skier forward. ``force_resultant`` is the
-magnitude of either.
+magnitude of either. Measured binding forces use the same convention.
 """
 
 from __future__ import annotations
@@ -61,7 +71,9 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+import os
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import numpy as np
 import pandas as pd
@@ -73,10 +85,13 @@ from ..mechanics import (
     System, baumgarte_gains, simulate as mech_simulate,
 )
 from ..mechanics.rotations import rotation_matrix
+from ..models.base import Comparison, ModelResult
+from ..parameters import param, parameter_info, resolve, validate_fields
 from . import anthropometry as anth
+from .fitting import fit_signal
+from .trials import check_angles, pushing_side, record_times, trial_parameters
 from .forces import CoupledSnowFriction, QuadraticDrag
 from .joints import RelativeAngle
-from ..parameters import resolve, validate_fields
 from .timefunctions import Linear, Slot
 
 NAME = "ski-leg-inverse"
@@ -88,15 +103,34 @@ SHANK_AXIS = np.array([0.0, 0.0, 1.0])
 THIGH_AXIS = np.array([1.0, 0.0, 0.0])
 HINGE_AXIS = np.array([0.0, 1.0, 0.0])
 
+#: Trial signals the model needs: ZXY Euler angles (rad, project frame) of the pushing leg's
+#: lower leg (body 2) and upper leg (body 3), the segment frames of the module docstring.
+TRIAL_COLUMNS = ("lower_leg_phi", "lower_leg_theta", "lower_leg_psi",
+                 "upper_leg_phi", "upper_leg_theta", "upper_leg_psi")
+
+#: Result columns of the force between leg and ski (force of the ski on the leg, N).
+FORCE_COLUMNS = ("force_resultant", "force_propulsive", "force_lateral", "force_vertical")
+
+#: Optional trial columns with measured binding forces (N, same sign convention as FORCE_COLUMNS).
+MEASURED_FORCE_COLUMNS = tuple(f"binding_{c}" for c in FORCE_COLUMNS)
+
+#: Optional 0/1 column: 1 where the measured binding forces exist (written by :func:`with_measured_forces`
+#: when the measurement covers only part of the trial; the force columns hold 0 elsewhere).
+MEASURED_FLAG = "binding_force_flag"
+
 __all__ = ["NAME", "InverseParams", "PARAMETER_INFO", "resolve_params", "InverseInputs", "InverseResult",
-           "body_elements", "build_system", "simulate", "mirror_angles", "to_paper_frame",
-           "from_paper_frame", "segment_directions", "RESULT_COLUMNS"]
+           "inputs_from", "with_measured_forces", "body_elements", "build_system", "simulate", "mirror_angles",
+           "to_paper_frame", "from_paper_frame", "segment_directions", "RESULT_COLUMNS", "TRIAL_COLUMNS",
+           "FORCE_COLUMNS", "MEASURED_FORCE_COLUMNS", "MEASURED_FLAG", "MODEL", "SkiLegInverse"]
 
 
 # --------------------------------------------------------------------------- parameters
+_T2 = "Bruzzo et al. (Sports Engineering) Table 2"
+
+
 @dataclass(frozen=True)
 class InverseParams:
-    """Parameters of ``ski-leg-inverse`` (SI units; defaults from seed 004 Table 2 where it has them).
+    """Parameters of ``ski-leg-inverse`` (SI units; defaults from Bruzzo et al. (Sports Engineering) Table 2).
 
     Parameters
     ----------
@@ -104,7 +138,8 @@ class InverseParams:
         Skier mass ``m``, kg (Table 2: 80). The model's leg and upper body
         carry all of it.
     height : float
-        Stature, m (Table 2: 1.83); used only for segment lengths not given.
+        Stature, m (Table 2: 1.83); informative only (the segment lengths are
+        parameters of their own).
     ski_weight : float
         Weight of ski plus force binding, N (Table 2: 24 N, "skis plus force
         bindings"; used as the mass ``24 / g`` of the one modelled ski).
@@ -126,9 +161,10 @@ class InverseParams:
     skating_angle : float
         ``phi^1``, rad (Table 2: 16.5 deg); positive: the left ski pointing left.
     duration : float
-        Integration time, s (Table 2: 0-0.55 s).
+        Integration time, s (Table 2: 0-0.55 s), for inputs without a time
+        base (functions); inputs from a trial span the trial.
     initial_speed : float
-        Glide speed of the ski along its line at ``t = 0``, m/s (not
+        Glide speed of the ski along its line at the start, m/s (not
         printed; 5 m/s, the set-up speed of the trials, section 2.5).
     ankle_height : float
         Height of the ankle joint above the ski's running surface, m (not
@@ -138,28 +174,42 @@ class InverseParams:
         does not matter because its orientation is fixed).
     g : float
         Gravitational acceleration, m/s² (9.81, so that ``m g`` = 785 N, the
-        weight seed 004 quotes).
+        weight the paper quotes).
     """
 
-    mass: float = 80.0
-    height: float = 1.83
-    ski_weight: float = 24.0
-    upper_leg_length: float = 0.4288
-    lower_leg_length: float = 0.4489
-    mu: float = 0.15
-    drag_coefficient: float = 1.0
-    frontal_area: float = 0.5
-    air_density: float = 1.316
-    track_vertical_rate: float = 0.28891
-    skating_angle: float = math.radians(16.5)
-    duration: float = 0.55
-    initial_speed: float = 5.0
-    ankle_height: float = 0.10
-    ski_length: float = 1.85
-    g: float = 9.81
+    mass: float = param(80.0, "kg", (30.0, 150.0), _T2, doc="skier mass")
+    height: float = param(1.83, "m", (1.2, 2.3), _T2, doc="stature (informative)")
+    ski_weight: float = param(24.0, "N", (1.0, 100.0), _T2 + " (skis plus force bindings; mass = weight / g)",
+                              doc="weight of ski plus binding")
+    upper_leg_length: float = param(0.4288, "m", (0.25, 0.7), _T2, doc="knee-hip distance")
+    lower_leg_length: float = param(0.4489, "m", (0.25, 0.7), _T2, doc="ankle-knee distance")
+    mu: float = param(0.15, "-", (0.0, 0.5), _T2 + " and eq. 20 (Colbeck: 0.05-0.2)", doc="snow friction coefficient")
+    drag_coefficient: float = param(1.0, "-", (0.0, 2.0), _T2 + " and eq. 21", doc="air drag coefficient C_d")
+    frontal_area: float = param(0.5, "m^2", (0.0, 1.5),
+                                "assumed (not printed): between the C_d A of 0.27 m^2 (semi-squat) and "
+                                "0.65 m^2 (upright), reference README", doc="frontal area A_sk")
+    air_density: float = param(1.316, "kg/m^3", (0.9, 1.5), _T2 + " (at -5 °C)", doc="air density")
+    track_vertical_rate: float = param(0.28891, "m/s", (-2.0, 2.0),
+                                       _T2 + " ('track vertical change'; C1 height = rate * t)",
+                                       doc="rate of change of the track height")
+    skating_angle: float = param(math.radians(16.5), "rad", (-0.8, 0.8), _T2 + " (16.5 deg)",
+                                 doc="ski heading from the travel direction (left ski: positive)")
+    duration: float = param(0.55, "s", (0.05, 5.0), _T2 + " (integration time 0-0.55 s)",
+                            doc="integration time of inputs without a time base (a trial's span otherwise)")
+    initial_speed: float = param(5.0, "m/s", (0.0, 15.0),
+                                 "assumed (not printed): the 5 m/s set-up speed of the trials (section 2.5)",
+                                 doc="glide speed of the ski at the start")
+    ankle_height: float = param(0.10, "m", (0.0, 0.3),
+                                "assumed (not printed): malleolus height plus boot, binding and ski",
+                                doc="ankle joint above the running surface")
+    ski_length: float = param(1.85, "m", (0.5, 2.5),
+                              "assumed (not printed); only the ski's inertia, irrelevant at fixed orientation",
+                              doc="ski length")
+    g: float = param(9.81, "m/s^2", (9.7, 9.9), "standard (m g = 785 N as in Bruzzo et al. (Sports Engineering))",
+                     doc="gravitational acceleration")
 
     def __post_init__(self) -> None:
-        validate_fields(self, PARAMETER_INFO)
+        validate_fields(self)
 
     @property
     def ski_mass(self) -> float:
@@ -172,39 +222,21 @@ class InverseParams:
         return 0.5 * self.air_density * self.drag_coefficient * self.frontal_area
 
 
-_T2 = "seed 004 Table 2"
-
-#: Unit, default, physical range and source of every parameter.
-PARAMETER_INFO = {
-    "mass": {"unit": "kg", "default": 80.0, "range": (30.0, 150.0), "source": _T2},
-    "height": {"unit": "m", "default": 1.83, "range": (1.2, 2.3), "source": _T2},
-    "ski_weight": {"unit": "N", "default": 24.0, "range": (1.0, 100.0),
-                   "source": _T2 + " (skis plus force bindings; mass = weight / g)"},
-    "upper_leg_length": {"unit": "m", "default": 0.4288, "range": (0.25, 0.7), "source": _T2},
-    "lower_leg_length": {"unit": "m", "default": 0.4489, "range": (0.25, 0.7), "source": _T2},
-    "mu": {"unit": "-", "default": 0.15, "range": (0.0, 0.5), "source": _T2 + " and eq. 20 (Colbeck: 0.05-0.2)"},
-    "drag_coefficient": {"unit": "-", "default": 1.0, "range": (0.0, 2.0), "source": _T2 + " and eq. 21"},
-    "frontal_area": {"unit": "m^2", "default": 0.5, "range": (0.0, 1.5),
-                     "source": "assumed (not printed): between the C_d A of 0.27 m^2 (semi-squat) and "
-                               "0.65 m^2 (upright), reference README"},
-    "air_density": {"unit": "kg/m^3", "default": 1.316, "range": (0.9, 1.5), "source": _T2 + " (at -5 °C)"},
-    "track_vertical_rate": {"unit": "m/s", "default": 0.28891, "range": (-2.0, 2.0),
-                            "source": _T2 + " ('track vertical change'; C1 height = rate * t)"},
-    "skating_angle": {"unit": "rad", "default": math.radians(16.5), "range": (-0.8, 0.8),
-                      "source": _T2 + " (16.5 deg)"},
-    "duration": {"unit": "s", "default": 0.55, "range": (0.05, 5.0), "source": _T2 + " (integration time 0-0.55 s)"},
-    "initial_speed": {"unit": "m/s", "default": 5.0, "range": (0.0, 15.0),
-                      "source": "assumed (not printed): the 5 m/s set-up speed of the trials (section 2.5)"},
-    "ankle_height": {"unit": "m", "default": 0.10, "range": (0.0, 0.3),
-                     "source": "assumed (not printed): malleolus height plus boot, binding and ski"},
-    "ski_length": {"unit": "m", "default": 1.85, "range": (0.5, 2.5),
-                   "source": "assumed (not printed); only the ski's inertia, irrelevant at fixed orientation"},
-    "g": {"unit": "m/s^2", "default": 9.81, "range": (9.7, 9.9), "source": "standard (m g = 785 N as in seed 004)"},
-}
+#: Unit, default, physical range and source of every parameter (from the fields).
+PARAMETER_INFO = parameter_info(InverseParams)
 
 
-def resolve_params(overrides=None, case_values=None):
-    """``InverseParams`` from user overrides, a case's values and the defaults, with sources.
+def resolve_params(overrides=None, case_values=None, metadata=None):
+    """``InverseParams`` from user overrides, a case's (or trial's) values, the trial's mass and the defaults.
+
+    Parameters
+    ----------
+    overrides : dict, optional
+        ``{name: value}`` (``--set``), SI; unknown names raise.
+    case_values : dict, optional
+        ``{name: (value, source)}``, e.g. :func:`skatesim.ski.trials.trial_parameters` of a trial's metadata.
+    metadata : dict, optional
+        Trial metadata (its ``mass``).
 
     Returns
     -------
@@ -212,7 +244,7 @@ def resolve_params(overrides=None, case_values=None):
     info : dict
         ``{name: {"value", "unit", "source"}}``.
     """
-    return resolve(InverseParams, PARAMETER_INFO, NAME, overrides, case_values=case_values)
+    return resolve(InverseParams, None, NAME, overrides, metadata, case_values=case_values)
 
 
 # --------------------------------------------------------------------------- frames
@@ -228,9 +260,9 @@ def mirror_angles(phi, theta, psi):
 
 
 def to_paper_frame(xyz, side: str):
-    """Project-frame vectors (..., 3) -> seed 004's frame of a *left* push.
+    """Project-frame vectors (..., 3) -> the paper's frame of a *left* push.
 
-    Seed 004's frame is X travel, Y left, Z up, the project frame; the
+    The frame of Bruzzo et al. (Sports Engineering) is X travel, Y left, Z up, the project frame; the
     published case is a left-leg push. A right-leg push is its mirror image,
     so for ``side="r"`` ``y -> -y``. Inverse of :func:`from_paper_frame`.
     """
@@ -243,7 +275,7 @@ def to_paper_frame(xyz, side: str):
 
 
 def from_paper_frame(xyz, side: str):
-    """Seed 004's frame (left push) -> project frame for the given leg (``y -> -y`` for ``"r"``)."""
+    """The paper's frame (left push) -> project frame for the given leg (``y -> -y`` for ``"r"``)."""
     return to_paper_frame(xyz, side)
 
 
@@ -303,26 +335,44 @@ def body_elements(params: InverseParams, sex: str = "male") -> dict:
 # --------------------------------------------------------------------------- inputs
 @dataclass(frozen=True, eq=False)
 class InverseInputs:
-    """Prescribed kinematics: fitted ZXY Euler angles of the leg bodies in seed 004's frame (left push).
+    """Prescribed kinematics: ZXY Euler angle functions of the leg bodies in the paper's frame (left push).
 
     Attributes
     ----------
     lower_leg : tuple of 3 callables
-        ``phi^2(t), theta^2(t), psi^2(t)``, rad, ``f(t, deriv=0)`` (Table 3).
+        ``phi^2(tau), theta^2(tau), psi^2(tau)``, rad, ``f(tau, deriv=0)``
+        (Table 3), ``tau`` the time from the start of the record, s.
     upper_leg : tuple of 3 callables
-        ``phi^3(t), theta^3(t), psi^3(t)``, rad (Table 4). Only ``psi^3``
+        ``phi^3, theta^3, psi^3``, rad (Table 4). Only ``psi^3``
         enters the model (the knee angle ``psi^3 - psi^2``); ``phi^3`` and
         ``theta^3`` follow from the revolute knee and are kept for comparison.
     side : {"l", "r"}
-        Leg to simulate; ``"r"`` mirrors the left-leg data (:func:`mirror_angles`).
+        Leg to simulate; ``"r"`` mirrors the left-leg functions (:func:`mirror_angles`).
     source : str
         Where the inputs come from.
+    t0 : float
+        Time of ``tau = 0`` on the trial's clock, s (output times are ``t0 + tau``).
+    span : float or None
+        Length of the record, s: the simulated window is ``[0, span]``; None
+        (functions without a time base): ``params.duration``.
+    fits : dict
+        Per trial column: the free-w Fourier fit (eq. 22) and its quality (:func:`skatesim.ski.fitting.fit_signal`).
+    measured : dict
+        Measured binding forces of the trial, ``{"time": (N,) s, column: (N,) N, ...}``
+        (:data:`MEASURED_FORCE_COLUMNS`; ``"valid"``: (N,) bool), empty without.
+    notes : dict
+        How the inputs were made.
     """
 
     lower_leg: tuple
     upper_leg: tuple
     side: str = "l"
     source: str = ""
+    t0: float = 0.0
+    span: float | None = None
+    fits: dict = field(default_factory=dict)
+    measured: dict = field(default_factory=dict)
+    notes: dict = field(default_factory=dict)
 
     def __post_init__(self):
         if self.side not in ("l", "r"):
@@ -332,6 +382,8 @@ class InverseInputs:
         for f in (*self.lower_leg, *self.upper_leg):
             if not callable(f):
                 raise ParameterError(f"Euler angle inputs must be functions f(t, deriv=0), got {f!r}")
+        if self.span is not None and not (np.isfinite(self.span) and self.span > 0):
+            raise ParameterError(f"span must be a positive number of seconds, got {self.span!r}")
 
     def project_angles(self):
         """The prescribed functions in the project frame: lower-leg angles and the knee angle.
@@ -351,6 +403,168 @@ class InverseInputs:
         lower = (Linear([(s, phi2)]), Linear([(s, th2)]), psi2)
         upper = (Linear([(s, phi3)]), Linear([(s, th3)]), psi3)
         return lower, Linear([(1.0, psi3), (-1.0, psi2)]), upper
+
+
+def inputs_from(trial, *, n_harmonics: int = 3, side: str | None = None) -> InverseInputs:
+    """The model's inputs from a trial: the free-w Fourier fit (eq. 22) of every segment angle.
+
+    Parameters
+    ----------
+    trial : Trial
+        With :data:`TRIAL_COLUMNS` (ZXY angles of the pushing leg's segments,
+        rad, project frame; any rate and duration; the record is one push,
+        ``t = 0`` at its first sample) and optionally
+        :data:`MEASURED_FORCE_COLUMNS` (N).
+    n_harmonics : int, default 3
+        Harmonics of each fit (Tables 3-4: 3).
+    side : {"l", "r"}, optional
+        The pushing leg of the record; default the metadata's ``side``, else
+        ``"l"``. A right-leg record is mirrored into the paper's left-push
+        frame (:func:`mirror_angles`) and simulated as the right leg.
+
+    Returns
+    -------
+    InverseInputs
+
+    Raises
+    ------
+    MissingSignalError
+        The trial lacks angle columns (all missing ones are named).
+    UnitsError
+        Angles beyond 2 pi (degrees).
+    """
+    trial.require(*TRIAL_COLUMNS, model=NAME)
+    check_angles(trial, TRIAL_COLUMNS, NAME)
+    side = pushing_side(side, trial.metadata)
+    t0, tau, span = record_times(trial)
+    ang = {c: np.asarray(trial[c], dtype=float) for c in TRIAL_COLUMNS}
+    if side == "r":                      # into the paper's left-push frame
+        for seg in ("lower_leg", "upper_leg"):
+            p, th, ps = mirror_angles(ang[f"{seg}_phi"], ang[f"{seg}_theta"], ang[f"{seg}_psi"])
+            ang[f"{seg}_phi"], ang[f"{seg}_theta"], ang[f"{seg}_psi"] = p, th, ps
+    series, fits = {}, {}
+    for c in TRIAL_COLUMNS:
+        series[c], fits[c] = fit_signal(tau, ang[c], n_harmonics, name=c, unit="rad")
+    measured = _measured_forces(trial)
+    notes = {"n_harmonics": int(n_harmonics), "side": side, "t0": t0, "span": span,
+             "sample_rate": float(trial.sample_rate), "samples": trial.n_samples,
+             "fit": "free-w Fourier series (Bruzzo et al. (Sports Engineering) eq. 22, cos-first), "
+                    "skatesim.ski.fitting.fit_signal",
+             "frame": "right-leg record mirrored into the paper's left-push frame" if side == "r"
+             else "left-leg record: the paper's frame",
+             "fit_quality": {c: {"pearson_r": f["pearson_r"], "rms": f["rms"], "w": f["w"]} for c, f in fits.items()},
+             "measured_forces": sorted(k for k in measured if k.startswith("binding_")),
+             "measured_resultant": measured.pop("_resultant_note", None)}
+    return InverseInputs(lower_leg=tuple(series[c] for c in TRIAL_COLUMNS[:3]),
+                         upper_leg=tuple(series[c] for c in TRIAL_COLUMNS[3:]), side=side,
+                         source=f"trial {trial.name!r}: segment angles fitted with the free-w Fourier series "
+                                f"of eq. 22 ({int(n_harmonics)} harmonics)",
+                         t0=t0, span=span, fits=fits, measured=measured, notes=notes)
+
+
+def _measured_forces(trial) -> dict:
+    have = [c for c in MEASURED_FORCE_COLUMNS if c in trial]
+    if not have:
+        return {}
+    out = {"time": np.asarray(trial.time, dtype=float)}
+    for c in have:
+        out[c] = np.asarray(trial[c], dtype=float)
+    comps = [f"binding_force_{k}" for k in ("propulsive", "lateral", "vertical")]
+    if "binding_force_resultant" not in out and all(c in out for c in comps):
+        out["binding_force_resultant"] = np.linalg.norm(np.column_stack([out[c] for c in comps]), axis=1)
+        out["_resultant_note"] = "binding_force_resultant: magnitude of the measured components"
+    out["valid"] = (np.asarray(trial[MEASURED_FLAG]) > 0.5) if MEASURED_FLAG in trial \
+        else np.ones(trial.n_samples, dtype=bool)
+    return out
+
+
+#: Column names of a measured-force file accepted by :func:`with_measured_forces` -> trial column.
+_MEASURED_ALIASES = {**{c: c for c in MEASURED_FORCE_COLUMNS}, **{c: f"binding_{c}" for c in FORCE_COLUMNS}}
+
+
+def with_measured_forces(trial, measured):
+    """The trial with measured binding forces added, interpolated on its time base.
+
+    Parameters
+    ----------
+    trial : Trial
+    measured : pandas.DataFrame or path-like
+        A table (or CSV file) with ``time`` (s, any time base, strictly
+        increasing) and any of :data:`MEASURED_FORCE_COLUMNS` (N) - or the
+        result names ``force_resultant, force_propulsive, force_lateral,
+        force_vertical`` - in the sign convention of the results (the force
+        of the ski on the leg: vertical positive while the leg presses down).
+
+    Returns
+    -------
+    Trial
+        With the ``binding_force_*`` columns (linear interpolation). Where the
+        measurement does not cover the trial the columns hold 0 and the 0/1
+        column :data:`MEASURED_FLAG` marks the covered samples (a trial holds
+        no NaN); the comparison uses only those. ``metadata["measured_forces"]``
+        says where they came from.
+
+    Raises
+    ------
+    ParameterError
+        Unreadable file, no ``time`` or force column, duplicated force
+        columns, non-numeric or non-finite values, times not increasing, or
+        no overlap with the trial.
+    """
+    where = "measured forces"
+    if isinstance(measured, (str, os.PathLike)):
+        where = f"measured-force file {os.fspath(measured)}"
+        if not os.path.isfile(measured):
+            raise ParameterError(f"{where}: not found")
+        try:
+            measured = pd.read_csv(measured)
+        except (ValueError, pd.errors.ParserError, UnicodeDecodeError) as exc:
+            raise ParameterError(f"{where}: not a readable CSV ({exc})") from None
+    if not isinstance(measured, pd.DataFrame):
+        raise ParameterError(f"measured forces must be a DataFrame or a CSV path, got {type(measured).__name__}")
+    cols = [str(c).strip() for c in measured.columns]
+    measured = measured.set_axis(cols, axis=1)
+    if "time" not in cols:
+        raise ParameterError(f"{where}: no 'time' column (s); columns are {cols}")
+    found = {}
+    for c in cols:
+        target = _MEASURED_ALIASES.get(c)
+        if target is None:
+            continue
+        if target in found:
+            raise ParameterError(f"{where}: columns {found[target]!r} and {c!r} are both the measured {target}")
+        found[target] = c
+    if not found:
+        raise ParameterError(f"{where}: none of the force columns {', '.join(MEASURED_FORCE_COLUMNS)} "
+                             f"(or {', '.join(FORCE_COLUMNS)}); columns are {cols}")
+
+    def numeric(c):
+        v = pd.to_numeric(measured[c], errors="coerce").to_numpy(dtype=float)
+        bad = np.flatnonzero(~np.isfinite(v))
+        if bad.size:
+            raise ParameterError(f"{where}: column {c!r} has {bad.size} empty, non-numeric or non-finite value(s) "
+                                 f"(first at data row {int(bad[0]) + 1}); remove or fill those rows")
+        return v
+
+    tm = numeric("time")
+    if tm.size < 2 or np.any(np.diff(tm) <= 0):
+        raise ParameterError(f"{where}: 'time' must have at least 2 strictly increasing values (s)")
+    t = np.asarray(trial.time, dtype=float)
+    tol = 1e-9 * max(1.0, float(np.max(np.abs(t))))
+    covered = (t >= tm[0] - tol) & (t <= tm[-1] + tol)
+    if not covered.any():
+        raise ParameterError(f"{where}: its time {tm[0]:g}-{tm[-1]:g} s does not overlap trial {trial.name!r} "
+                             f"({t[0]:g}-{t[-1]:g} s); the measured forces need the trial's clock")
+    new = {}
+    for target, c in found.items():
+        v = np.interp(t, tm, numeric(c))
+        new[target] = np.where(covered, v, 0.0)
+    if not covered.all() or MEASURED_FLAG in trial:
+        new[MEASURED_FLAG] = covered.astype(float)
+    info = {"source": where, "time_span": [float(tm[0]), float(tm[-1])], "columns": dict(found),
+            "samples_covered": int(covered.sum()), "samples": int(t.size),
+            "interpolation": "linear onto the trial's time base"}
+    return trial.with_signals(**new).with_metadata(measured_forces=info)
 
 
 # --------------------------------------------------------------------------- system
@@ -428,47 +642,60 @@ RESULT_COLUMNS = ("time", "force_propulsive", "force_lateral", "force_vertical",
                   "leg_on_ski_x", "leg_on_ski_y", "leg_on_ski_z")
 
 
-@dataclass(frozen=True, eq=False)
-class InverseResult:
-    """Output of :func:`simulate`.
+@dataclass(frozen=True, kw_only=True, eq=False)
+class InverseResult(ModelResult):
+    """Output of :func:`simulate` (:class:`skatesim.models.base.ModelResult`).
 
     Attributes
     ----------
+    t : ndarray, shape (N,)
+        Output times on the trial's clock, s.
     table : pandas.DataFrame
-        ``results.csv`` columns (project frame, SI): ``time``; the force of
-        the ski on the leg ``force_propulsive, force_lateral, force_vertical``
-        (global x, y, z) and ``force_resultant``; the force of the leg on
-        the ski ``leg_on_ski_x/y/z``; ``snow_normal`` (snow's upward force
-        on the ski), ``friction_x/y/z`` (on the ski), ``drag_x/y/z`` (on the
-        upper leg); ``knee_torque`` (C17 multiplier); centres of mass
+        ``results.csv`` columns (project frame, SI; units in ``attrs["units"]``):
+        ``time``; the force of the ski on the leg ``force_propulsive,
+        force_lateral, force_vertical`` (global x, y, z) and
+        ``force_resultant``; the force of the leg on the ski
+        ``leg_on_ski_x/y/z``; ``snow_normal`` (snow's upward force on the
+        ski), ``friction_x/y/z`` (on the ski), ``drag_x/y/z`` (on the upper
+        leg); ``knee_torque`` (C17 multiplier, N m); centres of mass
         ``{ski,lower_leg,upper_leg}_com_{x,y,z}`` and of the skier (lower +
         upper leg) ``com_x/y/z``; joints ``ankle_*``, ``knee_*``, ``hip_*``;
         ``ski_speed`` (along the track line); ``knee_flexion`` (rad, 0 =
         straight); ``residual_position``, ``residual_velocity`` (max over
         equations, m or rad and m/s or rad/s).
+    data : pandas.DataFrame
+        The same columns without units (``table`` is a copy with them).
     measured : pandas.DataFrame
-        Thigh direction from the measured Table 4 angles and the hip it
-        implies from the simulated knee (``hip_meas_x/y/z``), for comparison.
+        The thigh as measured (fitted Table 4 angles ``upper_leg_phi/theta/psi``)
+        and the hip it implies from the simulated knee (``hip_meas_x/y/z``),
+        ``thigh_angle_difference`` (rad, angle between the model's and the measured thigh), for comparison.
     masses : dict
         Body name -> mass, kg.
     mechanics : MechanicsResult
+    energy : dict
+        Empty (the model's prescribed motion does work that is not computed).
     diagnostics : dict
+        Step, Baumgarte gains, residual maxima, knee flexion range.
     """
 
-    table: pd.DataFrame
+    data: pd.DataFrame
     measured: pd.DataFrame
     masses: dict
     mechanics: object
-    diagnostics: dict = field(default_factory=dict)
+    #: The leg's force on the ski: its ``_x/_y/_z`` names would read as positions.
+    unit_overrides: ClassVar[dict] = {"leg_on_ski_x": "N", "leg_on_ski_y": "N", "leg_on_ski_z": "N"}
+
+    def _table(self) -> pd.DataFrame:
+        return self.data.copy()
 
 
 def simulate(inputs: InverseInputs, params: InverseParams, *, h: float = 1e-3, output_every: int = 1) -> InverseResult:
-    """Run the inverse model over ``[0, params.duration]``.
+    """Run the inverse model over the record (``[0, inputs.span]``, or ``[0, params.duration]``).
 
     Parameters
     ----------
     inputs : InverseInputs
-        Prescribed Euler angles (seed 004's frame, left push; mirrored for ``side="r"``).
+        Prescribed Euler angles (the paper's frame, left push; mirrored for ``side="r"``).
     params : InverseParams
     h : float, default 1e-3
         RK4 step, s (Baumgarte gains by the core's rule).
@@ -488,6 +715,7 @@ def simulate(inputs: InverseInputs, params: InverseParams, *, h: float = 1e-3, o
         raise ParameterError(f"inputs must be InverseInputs, got {type(inputs).__name__}")
     if not isinstance(params, InverseParams):
         raise ParameterError(f"params must be InverseParams, got {type(params).__name__}")
+    span = params.duration if inputs.span is None else float(inputs.span)
     comp = build_system(params, inputs.side)
     lower, knee, upper = inputs.project_angles()
     comp.set_inputs(lower, knee)
@@ -505,21 +733,25 @@ def simulate(inputs: InverseInputs, params: InverseParams, *, h: float = 1e-3, o
           "upper_leg": [*(ankle + A2 @ comp.knee_on_shank), *a3]}
     v0 = params.initial_speed * comp.line
     qd0 = {"ski_x": v0[0], "ski_y": v0[1]}
-    res = mech_simulate(sysm, (0.0, params.duration), q0, qd0, method="RK4", h=h, alpha=alpha, beta=beta,
+    res = mech_simulate(sysm, (0.0, span), q0, qd0, method="RK4", h=h, alpha=alpha, beta=beta,
                         keep_velocity=("ski_x", "ski_y"), output_every=output_every)
-    table, measured = _tables(comp, res, upper)
+    table, measured = _tables(comp, res, upper, inputs.t0)
     masses = {n: comp.bodies[n].mass for n in BODIES}
     diag = {k: v for k, v in res.diagnostics.items()}
+    diag["h"] = float(h)
+    diag["window"] = [float(inputs.t0), float(inputs.t0 + span)]
     diag["knee_flexion_range_deg"] = [float(np.degrees(table["knee_flexion"].min())),
                                       float(np.degrees(table["knee_flexion"].max()))]
-    return InverseResult(table, measured, masses, res, diag)
+    return InverseResult(t=table["time"].to_numpy(), data=table, measured=measured, masses=masses, mechanics=res,
+                         diagnostics=diag, success=bool(res.success), message=str(res.message))
 
 
-def _tables(comp: _Compiled, res, upper_measured):
+def _tables(comp: _Compiled, res, upper_measured, t0: float = 0.0):
+    """Results and thigh-comparison tables; ``res.t`` is the time from the start of the record."""
     sysm = comp.system
     t, q, qd = res.t, res.q, res.qd
     n = t.size
-    cols = {"time": t}
+    cols = {"time": t0 + t}
     F_leg_on_ski = res.reactions["ankle"]["ski"].force
     F_on_leg = -F_leg_on_ski
     cols["force_propulsive"] = F_on_leg[:, 0]
@@ -562,15 +794,135 @@ def _tables(comp: _Compiled, res, upper_measured):
     cols["residual_velocity"] = np.max(np.abs(res.residuals["velocity"]), axis=1)
     table = pd.DataFrame(cols)
 
-    # the thigh as measured (Table 4 angles), hung from the simulated knee
+    # the thigh as measured (the fitted Table 4 angles), hung from the simulated knee
     ang3 = np.column_stack([np.asarray(f(t), dtype=float) for f in upper_measured])
     d_meas = rotation_matrix(ang3, SEQUENCE) @ THIGH_AXIS
     hip_meas = joints["knee"] + comp.params.upper_leg_length * d_meas
-    meas = {"time": t}
-    for k, name in enumerate(("upper_leg_phi1", "upper_leg_phi2", "upper_leg_phi3")):
+    meas = {"time": t0 + t}
+    for k, name in enumerate(("upper_leg_phi", "upper_leg_theta", "upper_leg_psi")):
         meas[name] = ang3[:, k]
     for a, ax in enumerate("xyz"):
         meas[f"hip_meas_{ax}"] = hip_meas[:, a]
     dmod = thigh / np.linalg.norm(thigh, axis=1)[:, None]
-    meas["thigh_direction_difference"] = np.arccos(np.clip(np.sum(dmod * d_meas, axis=1), -1.0, 1.0))
+    meas["thigh_angle_difference"] = np.arccos(np.clip(np.sum(dmod * d_meas, axis=1), -1.0, 1.0))
     return table, pd.DataFrame(meas)
+
+
+# --------------------------------------------------------------------------- model object
+def measured_on(t, inputs: InverseInputs) -> dict:
+    """Measured binding forces interpolated on the times ``t`` (NaN outside the measurement), by result column."""
+    m = inputs.measured
+    out = {}
+    if not m:
+        return out
+    tm, ok = m["time"], m["valid"]
+    for c in MEASURED_FORCE_COLUMNS:
+        if c in m:
+            y = np.interp(t, tm, np.where(ok, m[c], np.nan), left=np.nan, right=np.nan)
+            out[c[len("binding_"):]] = y
+    return out
+
+
+def compare_forces(result: InverseResult, inputs: InverseInputs) -> Comparison:
+    """Pearson r and Bland-Altman of the model's forces against the trial's measured binding forces.
+
+    The model (continuous in time) is interpolated on the measured samples
+    inside the simulated window; ``objective`` is the Pearson r of the
+    resultant (eq. 23; the paper reports 0.94 for its skier).
+    """
+    from .agreement import agreement
+
+    m = inputs.measured
+    if not m:
+        return Comparison.empty("the trial has no measured binding forces ("
+                                + ", ".join(MEASURED_FORCE_COLUMNS) + ", N); add them with "
+                                "skatesim.ski.inverse.with_measured_forces or the CLI's --measured")
+    t_res = np.asarray(result.t, dtype=float)
+    tm = m["time"]
+    inside = m["valid"] & (tm >= t_res[0]) & (tm <= t_res[-1])
+    table = result.data
+    rows = {}
+    for c in MEASURED_FORCE_COLUMNS:
+        if c not in m:
+            continue
+        name = c[len("binding_"):]
+        if inside.sum() < 3:
+            continue
+        model = np.interp(tm[inside], t_res, table[name].to_numpy())
+        rows[name] = {"unit": "N", "measured_column": c, **agreement(tm[inside], model, m[c][inside])}
+    if not rows:
+        return Comparison.empty("fewer than 3 measured binding-force samples inside the simulated window")
+    df = pd.DataFrame.from_dict(rows, orient="index")
+    df.index.name = "variable"
+    r = rows.get("force_resultant", {}).get("pearson_r")
+    return Comparison(table=df, objective=r, objective_name="Pearson r of the resultant force, model vs measured "
+                      "(Bruzzo et al. (Sports Engineering) eq. 23)" if r is not None else "",
+                      details={"measured_forces": rows, "pairs": "measured samples, model interpolated on them",
+                               "resultant": inputs.notes.get("measured_resultant")})
+
+
+class SkiLegInverse:
+    """The ``ski-leg-inverse`` model object (:class:`skatesim.models.base.Model`)."""
+
+    name = NAME
+    Params = InverseParams
+    PARAMETER_INFO = PARAMETER_INFO
+    references = ("bruzzo_se",)
+    report = "ski"
+    description = ("force of a skier's leg on the ski from its prescribed segment angles "
+                   "(Bruzzo et al., Sports Engineering)")
+    #: Trial signals the model needs.
+    required = TRIAL_COLUMNS
+
+    def __repr__(self) -> str:
+        return f"<skatesim model {self.name!r}: {self.description}>"
+
+    def resolve_params(self, overrides=None, metadata=None):
+        """Overrides, then the trial's ``parameters`` (with their sources), its mass, then the defaults."""
+        return resolve_params(overrides, trial_parameters(metadata, PARAMETER_INFO), metadata)
+
+    def inputs_from(self, trial, *, n_harmonics: int = 3, side: str | None = None) -> InverseInputs:
+        return inputs_from(trial, n_harmonics=n_harmonics, side=side)
+
+    def initial_state(self, inputs, params):
+        """Nothing to fit: the glide speed at the start is the parameter ``initial_speed``."""
+        return inputs
+
+    def simulate(self, inputs, params, *, h: float = 2.5e-3, output_every: int = 1) -> InverseResult:
+        return simulate(inputs, params, h=h, output_every=output_every)
+
+    def compare(self, result, inputs) -> Comparison:
+        return compare_forces(result, inputs)
+
+    def tables(self, inputs, result) -> dict:
+        """``measured`` (thigh comparison, Fourier fit of the resultant, measured forces) and ``inputs``
+        (the fitted angle functions of the simulated leg), both on the result's time base."""
+        from .summary import resultant_fourier
+
+        t = np.asarray(result.t, dtype=float)
+        meas = result.measured.copy()
+        meas["force_resultant_fourier"] = resultant_fourier(result, inputs.notes.get("n_harmonics", 3))[1]
+        for name, y in measured_on(t, inputs).items():
+            meas[f"{name}_measured"] = y
+        return {"measured": meas, "inputs": inputs_frame(t, inputs)}
+
+    def summarize(self, trial, inputs, params, provenance, result, comparison, settings) -> dict:
+        from .summary import inverse_summary
+        return inverse_summary(trial, inputs, params, provenance, result, comparison, settings)
+
+
+def inputs_frame(t, inputs: InverseInputs) -> pd.DataFrame:
+    """The prescribed functions of the simulated leg (project frame) at the times ``t`` (trial clock)."""
+    lower, knee, upper = inputs.project_angles()
+    tau = np.asarray(t, dtype=float) - inputs.t0
+    cols = {"time": np.asarray(t, dtype=float)}
+    for name, f in zip(TRIAL_COLUMNS[:3], lower):
+        cols[name] = np.asarray(f(tau), dtype=float)
+    cols["knee_angle"] = np.asarray(knee(tau), dtype=float)
+    for name, f in zip(TRIAL_COLUMNS[3:], upper):
+        cols[name] = np.asarray(f(tau), dtype=float)
+    return pd.DataFrame(cols)
+
+
+#: The ``ski-leg-inverse`` model (registered in :data:`skatesim.models.MODELS`).
+MODEL = SkiLegInverse()

@@ -1,6 +1,6 @@
 """A constraint the mechanics core does not have: one Euler angle of a body relative to another's.
 
-Seed 004 prescribes the knee angle with its constraint C17, but prints it as
+Bruzzo et al. (Sports Eng.) prescribes the knee angle with its constraint C17, but prints it as
 ``psi^2 - psi^2_fitted``, a repeat of C11 that cannot prescribe anything
 new (and would make the equations redundant). The knee is a revolute joint
 about the common body y axis (C15-C16 keep body 3's y axis perpendicular to

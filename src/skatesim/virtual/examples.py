@@ -16,22 +16,22 @@ from ..errors import ParameterError, SkatesimError
 #: name -> one-line description (shown by ``skatesim examples``).
 EXAMPLES = {
     "speed-skating-straight": (
-        "virtual rider 1 of seed 000 Table 1 (66 kg, alpha 0.604, k1 0.160, mu 0.005) on the straight, "
+        "virtual rider 1 of Schwab et al. Table 1 (66 kg, alpha 0.604, k1 0.160, mu 0.005) on the straight, "
         "8 strokes at 100 Hz, ~31 km/h; positions (5 mm noise), lean angles (2 deg), contact flags "
         "with 0.08 s double stance, normal forces (42 N noise)"
     ),
     "speed-skating-rider-2": (
-        "virtual rider 2 of seed 000 Table 1 (80 kg, alpha 0.682, k1 0.153, mu 0.005), same noise and layout "
+        "virtual rider 2 of Schwab et al. Table 1 (80 kg, alpha 0.682, k1 0.153, mu 0.005), same noise and layout "
         "as speed-skating-straight; for 'skatesim analyze A B C --fit alpha,k1'"
     ),
     "speed-skating-rider-3": (
-        "virtual rider 3 of seed 000 Table 1 (77 kg, alpha 0.607, k1 0.112, mu 0.005), same noise and layout"
+        "virtual rider 3 of Schwab et al. Table 1 (77 kg, alpha 0.607, k1 0.112, mu 0.005), same noise and layout"
     ),
     "speed-skating-rider-4": (
-        "virtual rider 4 of seed 000 Table 1 (84 kg, alpha 0.686, k1 0.299, mu 0.005), same noise and layout"
+        "virtual rider 4 of Schwab et al. Table 1 (84 kg, alpha 0.686, k1 0.299, mu 0.005), same noise and layout"
     ),
     "speed-skating-3d": (
-        "virtual 3D skater for two-mass-3d (seed 001: 65 kg, eta 0.5; k1 0.160, mu 0.005), 8 strokes at "
+        "virtual 3D skater for two-mass-3d (van der Kruk et al.: 65 kg, eta 0.5; k1 0.160, mu 0.005), 8 strokes at "
         "100 Hz with vertical body motion (±4 cm), skate heights, both skates' normal forces (42 N noise; "
         "the incoming skate takes up to 15 % of body weight in the 0.08 s double stance), lean (2 deg), "
         "contact flags, 5 mm position noise"
@@ -41,10 +41,20 @@ EXAMPLES = {
         "k1 0.160, mu 0.005, 5 mm position noise; for 'skatesim glide'"
     ),
     "speed-skating-markerless": (
-        "virtual markerless skater for point-mass-grf (seed 002: 80 kg, 1.80 m, k 0.160, mu 0.005): "
+        "virtual markerless skater for point-mass-grf (Zhu et al.: 80 kg, 1.80 m, k 0.160, mu 0.005): "
         "33 keypoints at 150 Hz with 5 mm noise, 12 m/s (43 km/h) on the straight, 3 complete strokes "
         "of 0.72 s plus the ends of the previous and next one, 0.12 s double stance; truth skate forces "
         "(normal/lateral, N), contact flags and the true COM"
+    ),
+    "ski-skating-bruzzo2016": (
+        "the published push of Bruzzo et al. (Sports Engineering) for ski-leg-inverse: the Tables 3-4 Fourier "
+        "series (cos-first) of the lower- and upper-leg ZXY angles sampled at 500 Hz over 0.55 s (left leg, "
+        "rad), Table 2 parameters and the paper's statements in the sidecar; no measured forces (not published)"
+    ),
+    "ski-skating-bruzzo2013": (
+        "one representative 0.59 s stride for ski-leg-forward (Bruzzo et al. 2013 Tables 1-2: 80 kg, legs "
+        "0.6/0.5 m, ±15 deg, 30 strides from rest): lower-leg roll and pitch, leg extension, push-off force "
+        "along the leg and snow friction at 1 kHz (the paper prints no force data: documented profiles)"
     ),
 }
 
@@ -114,21 +124,28 @@ def _recipe(name: str):
         rounded = {k: np.round(v, 6) for k, v in trial.signals.items() if not k.endswith("_contact")}
         notes = trial.metadata["notes"] + " Values stored rounded to 1e-6 (m, N)."
         return trial.with_signals(**rounded).with_metadata(notes=notes)
+    if name.startswith("ski-skating-"):
+        from ..ski.cases import example_trial
+        return example_trial(name)
     raise SkatesimError(f"no recipe for example {name!r}")
 
 
-def build_examples(directory: Path | None = None) -> list[Path]:
-    """Regenerate every bundled example into ``directory`` (default: the package)."""
+def build_examples(directory: Path | None = None, names=None) -> list[Path]:
+    """Regenerate the bundled examples (all, or ``names``) into ``directory`` (default: the package)."""
     from ..io.native import write_trial
 
     directory = Path(directory) if directory else examples_dir()
+    unknown = sorted(set(names or ()) - set(EXAMPLES))
+    if unknown:
+        raise SkatesimError(f"unknown example(s) {', '.join(unknown)}; bundled examples: {', '.join(EXAMPLES)}")
     paths = []
-    for name in EXAMPLES:
+    for name in (names or EXAMPLES):
         csv, meta = write_trial(_recipe(name), directory / f"{name}.csv")
         paths += [csv, meta]
     return paths
 
 
 if __name__ == "__main__":  # pragma: no cover
-    for p in build_examples(Path(sys.argv[1]) if len(sys.argv) > 1 else None):
+    # python -m skatesim.virtual.examples [DIR [NAME ...]]: all examples, or the named ones, into DIR
+    for p in build_examples(Path(sys.argv[1]) if len(sys.argv) > 1 else None, sys.argv[2:] or None):
         print(p)

@@ -1,6 +1,6 @@
-"""A virtual markerless speed skater: 33 keypoints at 150 Hz with known skate forces (seed 002).
+"""A virtual markerless speed skater: 33 keypoints at 150 Hz with known skate forces (Zhu et al.).
 
-:func:`make_markerless_trial` builds the kind of trial Zhu et al. (seed 002)
+:func:`make_markerless_trial` builds the kind of trial Zhu et al.
 record with two cameras - the 33 keypoints of Table 1 at 150 Hz - for a skater
 whose forces are known, so :mod:`skatesim.models.point_mass_grf` can be
 checked against the truth. Frame: x forward, y left, z up, ice at z = 0; SI
@@ -10,7 +10,7 @@ Design
 ------
 **Strokes.** Strokes alternate (``first_side`` first), each lasting
 ``T = stroke_time`` (default 0.72 s) with double stances of
-``DS = double_stance`` (0.12 s, inside seed 002's [1/15, 1/5] s), so a foot-on
+``DS = double_stance`` (0.12 s, inside Zhu et al.'s [1/15, 1/5] s), so a foot-on
 every ``T - DS``. The trial holds the end of the previous stroke, ``n_strokes``
 complete ones (3) and the start of the next one: S = n + 2 strokes,
 2.53 s by default (``lead`` 0.25 s, ``tail`` 0.36 s: the trial ends after
@@ -27,7 +27,7 @@ the normal Scale is solved per stroke (1.12 by default). ``shape_noise`` adds a
 smooth deviation ``sin²(pi tau) sum_k a_k sin(k pi tau)`` (k = 1..3, fraction of
 body weight) that vanishes with slope and curvature at foot-on and foot-off.
 
-**Blade angles** (project conventions, rad). Outward steer (seed 002's
+**Blade angles** (project conventions, rad). Outward steer (Zhu et al.'s
 ``theta``; ``psi_l = theta``, ``psi_r = -theta``) per stroke
 ``theta(tau) = a + b tau + c tau²``; lean ``alpha(tau) = lean_on (1 - tau)^m +
 lean_off tau^n`` (defaults -12 deg at foot-on, 45 deg at foot-off, m = 8,
@@ -134,7 +134,7 @@ __all__ = [
 
 _DEG = np.pi / 180.0
 _E_Z = np.array([0.0, 0.0, 1.0])
-#: Largest outward steer (rad) accepted on the ice; seed 002 reports 0-10 deg.
+#: Largest outward steer (rad) accepted on the ice; Zhu et al. reports 0-10 deg.
 _MAX_STEER = 20.0 * _DEG
 
 #: Curve variables of every stroke unless given (fractions, :data:`skatesim.grf.curves.VARIABLES`
@@ -157,7 +157,7 @@ class MarkerlessPattern:
         Duration ``T`` of every stroke (foot-on to foot-off), s.
     double_stance : float
         Double-stance duration ``DS`` (both skates on the ice), s; must lie in
-        ``[1/15, 1/5]`` s, the detection window of seed 002.
+        ``[1/15, 1/5]`` s, the detection window of Zhu et al..
     n_strokes : int
         Complete strokes inside the trial. The trial also holds the end of the
         previous stroke and the beginning of the next one (S = n + 2 strokes).
@@ -172,7 +172,7 @@ class MarkerlessPattern:
     speed : float
         Target forward speed, m/s (the steer is solved for it).
     sample_rate : float
-        Output rate of the keypoints, Hz (seed 002: 150 Hz).
+        Output rate of the keypoints, Hz (Zhu et al.: 150 Hz).
     substeps : int
         RK4 steps per output sample for the truth (>= 10).
     params : tuple of 10 float
@@ -1039,7 +1039,7 @@ def _check_pattern(p: MarkerlessPattern) -> None:
     lo, hi = 1.0 / 15.0, 1.0 / 5.0
     if not lo - 1e-12 <= p.double_stance <= hi + 1e-12:
         raise ParameterError(
-            f"double_stance must lie in [1/15, 1/5] s (seed 002's detection window), got {p.double_stance:g} s")
+            f"double_stance must lie in [1/15, 1/5] s (Zhu et al.'s detection window), got {p.double_stance:g} s")
     room = p.stroke_time - 2.0 * p.double_stance
     if room <= 0:
         raise ParameterError(
@@ -1083,7 +1083,7 @@ def _layout(p: MarkerlessPattern, sched, t_end_trial):
 def _summary(p, t, truth_parts, mass, g, strokes):
     com, vel, forces, pts, contact, steer, lean = truth_parts
     W = mass * g
-    # seed 002's outward steer theta: psi on the left, -psi on the right
+    # Zhu et al.'s outward steer theta: psi on the left, -psi on the right
     theta_on = np.concatenate([steer[contact[:, 0] > 0, 0], -steer[contact[:, 1] > 0, 1]])
     from ..kinematics.pose import pose_angles
     ang = pose_angles(pts)
@@ -1129,7 +1129,7 @@ def make_markerless_trial(mass: float = 80.0, height: float = 1.80, pattern: Mar
     Parameters
     ----------
     mass : float
-        Body mass, kg (default 80, seed 002 participant A).
+        Body mass, kg (default 80, Zhu et al. participant A).
     height : float
         Body height, m (default 1.80); scales the segment lengths.
     pattern : MarkerlessPattern, optional
@@ -1284,7 +1284,7 @@ def make_markerless_trial(mass: float = 80.0, height: float = 1.80, pattern: Mar
     pattern_dict = {kk: (list(v) if isinstance(v, tuple) else v) for kk, v in asdict(user_pattern).items()}
     virtual = {
         "generator": "skatesim.virtual.markerless.make_markerless_trial",
-        "model": "point mass m a = A(psi, alpha, mu) F + drag(v) - m g e_z (seed 002 eqs. 4-8), "
+        "model": "point mass m a = A(psi, alpha, mu) F + drag(v) - m g e_z (Zhu et al. eqs. 4-8), "
                  "RK4 at {:g} s".format(mo.h),
         "variables": list(curves.VARIABLES),
         "params": tp.tolist(),
@@ -1313,10 +1313,10 @@ def make_markerless_trial(mass: float = 80.0, height: float = 1.80, pattern: Mar
         "units": {"position": "m", "angle": "rad", "force": "N", "time": "s"},
         "athlete": "virtual markerless skater (skatesim.virtual.markerless)",
         "notes": (
-            f"33 keypoints of seed 002 Table 1 at {rate:g} Hz with {1000 * noise:g} mm Gaussian noise "
+            f"33 keypoints of Zhu et al. Table 1 at {rate:g} Hz with {1000 * noise:g} mm Gaussian noise "
             f"(seed {seed}); {p.n_strokes} complete strokes of {p.stroke_time:g} s, double stance "
             f"{p.double_stance:g} s, about {summary['speed_mean_m_s']:.3g} m/s. The COM of the "
-            f"segment model ({segments}) follows seed 002's point-mass equation under the truth skate "
+            f"segment model ({segments}) follows Zhu et al.'s point-mass equation under the truth skate "
             "forces (columns skate_*_normal/_lateral, N; true_com_*)."
         ),
         "virtual": virtual,

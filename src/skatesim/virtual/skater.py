@@ -40,7 +40,7 @@ from ..trial import Trial
 #: Harmonics of 1/T used to represent a virtual pattern.
 PATTERN_HARMONICS = 6
 
-#: The four riders of seed 000 Table 1 (mass kg, alpha, k1 N s^2/m^2).
+#: The four riders of Schwab et al. Table 1 (mass kg, alpha, k1 N s^2/m^2).
 RIDERS = {
     1: {"mass": 66.0, "alpha": 0.604, "k1": 0.160},
     2: {"mass": 80.0, "alpha": 0.682, "k1": 0.153},
@@ -265,7 +265,7 @@ class Noise:
     steer : float
         Steer angles (when the trial carries them), rad.
     lean : float
-        Lean angles, rad (seed 000 section 6.1: IMU lean error < 2 deg RMS).
+        Lean angles, rad (Schwab et al. section 6.1: IMU lean error < 2 deg RMS).
     force : float
         Measured normal and lateral forces, N (van der Kruk et al. 2016:
         instrumented klapskate calibration RMS error 42 N normal).
@@ -378,7 +378,7 @@ def make_trial(params: ThreeMassParams, *, pattern: Pattern | None = None, speed
             swing = np.clip(np.sin(np.pi * ((t - lead) % (T / 2)) / (T / 2)), 0, None)
             signals[f"skate_{side}_z"] = np.where(on, 0.0, 0.08 * swing) + noise.position * rng.standard_normal(n)
             # The incoming skate takes up to 15 % of the body weight during the
-            # double stance (seed 001: "the force on the inactive skate is low").
+            # double stance (van der Kruk et al.: "the force on the inactive skate is low").
             for t_sw, new_side in zip(sched.times, sched.sides[1:]):
                 if new_side == side:
                     ds = (t >= t_sw - double_stance) & (t < t_sw)

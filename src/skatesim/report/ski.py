@@ -1,11 +1,23 @@
-"""Report of a ski-skating analysis: ``fig_*.png`` and a self-contained ``report.html``.
+"""Presentation of a ski-skating analysis: the terminal summary and the report.
 
-:func:`write_ski_report` takes what :func:`skatesim.ski.analysis.analyze_ski`
-returns (summary dict and the results / measured / inputs DataFrames) and
-writes the figures of :mod:`skatesim.report.ski_figures`, the leg sequence
-and animation of :mod:`skatesim.report.ski_animation` and a page built
-with :func:`skatesim.report.html.render_page` (inline CSS, base64 PNGs, no
+:func:`format_ski_summary` renders the summary of
+:func:`skatesim.analyze` with ``ski-leg-inverse`` or ``ski-leg-forward``
+for the terminal; :func:`write_ski_report` writes ``fig_*.png``, the leg
+animation and a self-contained ``report.html`` from the summary dict and the
+results / measured / inputs DataFrames of the :class:`~skatesim.results.Analysis`:
+the figures of :mod:`skatesim.report.ski_figures`, the leg sequence and
+animation of :mod:`skatesim.report.ski_animation` and a page built with
+:func:`skatesim.report.html.render_page` (inline CSS, base64 PNGs, no
 timestamps: the same inputs give the same bytes).
+
+Example (about 6 s)::
+
+    import skatesim
+    from skatesim.io.native import read_trial
+    from skatesim.virtual.examples import example_path
+    a = skatesim.analyze(read_trial(example_path("ski-skating-bruzzo2016")), model="ski-leg-inverse")
+    print(format_ski_summary(a.summary))
+    write_ski_report("out", a.summary, a.results, a.measured, a.inputs)
 """
 
 from __future__ import annotations
@@ -16,14 +28,21 @@ import os
 
 import numpy as np
 
-from ..report import ski_figures as SF
-from ..report.html import table_html, write_page
-from ..report.ski_animation import leg_animation_gif, leg_sequence_figure
+from . import ski_figures as SF
+from .html import table_html, write_page
+from .ski_animation import leg_animation_gif, leg_sequence_figure
 
 #: File of the animated leg motion written next to the figures.
 ANIMATION_FILE = "ski_animation.gif"
 
-__all__ = ["write_ski_report", "ski_figures", "ski_blocks", "ANIMATION_FILE"]
+__all__ = ["format_ski_summary", "write_ski_report", "ski_figures", "ski_blocks", "ANIMATION_FILE"]
+
+_INV = "Bruzzo et al. (Sports Engineering)"
+_FWD = "Bruzzo et al. 2013"
+
+
+def _case(summary) -> str:
+    return summary.get("case") or summary.get("trial", "")
 
 
 def _verdict(v):
@@ -45,7 +64,7 @@ def ski_figures(summary, results, measured, inputs) -> list:
     figs = []
     if summary["model"] == "ski-leg-inverse":
         marks = _paper_marks(summary)
-        figs.append(("fig_ski_resultant", "Resultant force (seed 004 Fig. 12)",
+        figs.append(("fig_ski_resultant", f"Resultant force ({_INV} Fig. 12)",
                      SF.fig_ski_forces(results, summary["weight"], marks, measured),
                      "Magnitude of the force between leg and ski; dashed: the times the paper names; "
                      "dash-dot: body weight."))
@@ -54,10 +73,11 @@ def ski_figures(summary, results, measured, inputs) -> list:
                      "Global x, y, z components of the force of the ski on the leg (project frame: x forward, "
                      "y left, z up; positive vertical = the leg presses the ski down)."))
         figs.append(("fig_ski_leg", "Leg joints (Figs. 10-11, 17)", SF.fig_ski_leg_views(results, measured),
-                     "Ankle, knee and hip of the model; dotted: the hip where the measured Table 4 thigh "
+                     "Ankle, knee and hip of the model; dotted: the hip where the measured (fitted) thigh "
                      "angles would put it (the revolute knee cannot follow them exactly)."))
         figs.append(("fig_ski_angles", "Prescribed kinematics", SF.fig_ski_angles(inputs),
-                     "Table 3 lower-leg angles, the knee angle of C17 and the Table 4 thigh angles (cos-first)."))
+                     "The fitted (eq. 22) lower-leg angles, the knee angle of C17 and the fitted thigh angles of the "
+                     "simulated leg (project frame)."))
         ff = summary["fourier_fit_resultant"]
         t = results["time"].to_numpy()
         y = results["force_resultant"].to_numpy()
@@ -69,7 +89,7 @@ def ski_figures(summary, results, measured, inputs) -> list:
                      SF.fig_bland_altman(fit, y, "fit - model resultant", "N"),
                      "Agreement of the eq. 22 fit with the series it smooths."))
         for c in ("force_resultant", "force_vertical", "force_propulsive", "force_lateral"):
-            if f"{c}_measured" in measured:
+            if f"{c}_measured" in measured and np.isfinite(measured[f"{c}_measured"].to_numpy()).sum() >= 2:
                 m = measured[f"{c}_measured"].to_numpy()
                 figs.append((f"fig_ski_bland_altman_{c}", f"Bland-Altman: model vs measured {c} (Fig. 13)",
                              SF.fig_bland_altman(results[c].to_numpy(), m, f"{c}, model - measured", "N"),
@@ -77,27 +97,27 @@ def ski_figures(summary, results, measured, inputs) -> list:
     else:
         paper_v = next((c["paper_value"] for c in summary.get("comparison_with_paper", [])
                         if c["item"] == "travel velocity"), None)
-        figs.append(("fig_ski_com", "Centre of mass (seed 003 Fig. 13)", SF.fig_ski_com(results),
+        figs.append(("fig_ski_com", f"Centre of mass ({_FWD} Fig. 13)", SF.fig_ski_com(results),
                      "Skier CM (lower + upper leg bodies) over all strides, project frame."))
-        figs.append(("fig_ski_velocity", "Travel velocity (seed 003 Table 3)",
+        figs.append(("fig_ski_velocity", f"Travel velocity ({_FWD} Table 3)",
                      SF.fig_ski_velocity(results, summary["travel_velocity"], paper_v),
                      summary.get("travel_velocity_definition", "")))
         if inputs is not None and len(inputs):
-            figs.append(("fig_ski_profiles", "Representative stride inputs", SF.fig_ski_profiles(inputs),
-                         "Samples of the representative profiles and their eq. 19 fits (left stride; mirrored "
+            figs.append(("fig_ski_profiles", "Stride inputs", SF.fig_ski_profiles(inputs),
+                         "The trial's samples of one stride and their eq. 19 fits (as a left stride; mirrored "
                          "for right strides)."))
             fit = summary["input_fits"]["push_force"]
             t = inputs["time"].to_numpy()
             figs.append(("fig_ski_fourier_push", "Free-w Fourier fit of the push-off force (eq. 19, Fig. 12)",
                          SF.fig_fourier_fit(t, inputs["push_force"].to_numpy(), inputs["push_force_fit"].to_numpy(),
                                             label="push-off force", unit="N", r=fit["pearson_r"], w=fit["w"]),
-                         "Seed 003 reports r = 0.9813 for its (measured) push-off force."))
+                         f"{_FWD} report r = 0.9813 for their (measured) push-off force."))
             figs.append(("fig_ski_bland_altman_push", "Bland-Altman: fit vs push-off samples",
                          SF.fig_bland_altman(inputs["push_force_fit"].to_numpy(), inputs["push_force"].to_numpy(),
                                              "push-off force, fit - samples", "N"),
                          "Bias and 95 % limits of agreement of the eq. 19 fit."))
     window = "the push" if summary["model"] == "ski-leg-inverse" else "the last stride"
-    figs.append(("fig_ski_sequence", "Leg sequence (seed 004 Fig. 17)", leg_sequence_figure(results),
+    figs.append(("fig_ski_sequence", f"Leg sequence ({_INV} Fig. 17)", leg_sequence_figure(results),
                  f"Ski, lower leg and upper leg at equal time steps over {window}, coloured by time; side, rear "
                  "and top view in the project frame (x forward, y left, z up)."))
     return figs
@@ -120,11 +140,21 @@ def _fmt_value(v):
     return v
 
 
+def _fits_block(summary, heading) -> tuple:
+    rows = [[k, f.get("unit", ""), f["w"], f["pearson_r"], f["rms"], f.get("max_abs_residual")]
+            for k, f in summary.get("input_fits", {}).items()]
+    return (heading, table_html(["signal", "unit", "w (rad/s)", "Pearson r", "RMS", "max |residual|"], rows,
+                                [False, False, True, True, True, True])
+            + "<p class='note'>Free-w Fourier series, cos-first, fitted to the samples; the model is driven by "
+              "the fits and their analytic derivatives.</p>")
+
+
 def ski_blocks(summary) -> list:
     """(heading, html) blocks of the page."""
     blocks = []
-    over = [["model", summary["model"]], ["case", summary["case"]], ["description", summary.get("description")],
-            ["paper", summary.get("paper")], ["samples", summary["samples"]], ["duration (s)", summary["duration"]]]
+    over = [["model", summary["model"]], ["case", _case(summary)], ["trial", summary.get("trial")],
+            ["description", summary.get("description")], ["paper", summary.get("paper")],
+            ["samples", summary["samples"]], ["duration (s)", summary["duration"]]]
     if summary["model"] == "ski-leg-forward":
         over += [["travel velocity (m/s)", summary["travel_velocity"]],
                  ["definition", summary["travel_velocity_definition"]],
@@ -149,7 +179,9 @@ def ski_blocks(summary) -> list:
     if summary["model"] == "ski-leg-inverse":
         rows = [[c, s["mean"], s["max"], s["t_max"], s["min"], s["t_min"]] for c, s in summary["forces"].items()]
         blocks.append(("Forces of the ski on the leg (N)", table_html(
-            ["component", "mean", "max", "t max (s)", "min", "t min (s)"], rows, [False] + [True] * 5)))
+            ["component", "mean", "max", "t max (s)", "min", "t min (s)"], rows, [False] + [True] * 5)
+            + "<p class='note'>Times from the start of the push.</p>"))
+        blocks.append(_fits_block(summary, "Eq. 22 fits of the trial's segment angles (rad)"))
         ff = summary["fourier_fit_resultant"]
         ba = ff["bland_altman"]
         rows = [["w (rad/s)", ff["w"]], ["a0 (N)", ff["a0"]], ["a_k, cos (N)", ", ".join(f"{v:.2f}" for v in ff["a"])],
@@ -165,7 +197,7 @@ def ski_blocks(summary) -> list:
             a = k[f"hip_{ax}"]
             rows.append([f"hip {ax}: r / bias / limits (m)",
                          f"{a['pearson_r']:.4f} / {a['bias']:.4f} / {a['lower']:.4f} .. {a['upper']:.4f}"])
-        blocks.append(("Model vs measured thigh (Table 4), cf. seed 004 Table 1",
+        blocks.append((f"Model vs measured thigh, cf. {_INV} Table 1",
                        table_html(["item", "value"], rows, [False, True])
                        + "<p class='note'>The revolute knee forces the thigh into the shank's plane; the hip the "
                          "measured thigh angles imply (hung from the model's knee) is compared with the model's hip.</p>"))
@@ -182,9 +214,7 @@ def ski_blocks(summary) -> list:
                                               "touch-down loss (J)"], rows, [True, False, True, True, True])))
         rows = [[k, v] for k, v in summary["energy"].items()]
         blocks.append(("Energy (J)", table_html(["term", "J"], rows, [False, True])))
-        rows = [[k, f["w"], f["pearson_r"], f["rms"]] for k, f in summary["input_fits"].items()]
-        blocks.append(("Eq. 19 fits of the inputs", table_html(["profile", "w (rad/s)", "Pearson r", "RMS"], rows,
-                                                               [False, True, True, True])))
+        blocks.append(_fits_block(summary, "Eq. 19 fits of the trial's stride profiles"))
     rows = [[k, v] for k, v in summary.get("residuals", {}).items()]
     blocks.append(("Constraint residuals (max)", table_html(["residual", "value"], rows, [False, True])))
     rows = [[k, v if not isinstance(v, dict) else "; ".join(f"{a}: {b}" for a, b in v.items())]
@@ -201,7 +231,7 @@ def write_ski_report(out_dir, summary, results, measured, inputs) -> list[str]:
     out_dir : str or path
         Created if needed.
     summary : dict
-        ``Analysis.summary`` of :func:`skatesim.ski.analysis.analyze_ski`.
+        ``Analysis.summary`` of :func:`skatesim.analyze` with a ski model.
     results, measured, inputs : pandas.DataFrame
         ``Analysis.results``, ``.measured``, ``.inputs``.
 
@@ -216,6 +246,57 @@ def write_ski_report(out_dir, summary, results, measured, inputs) -> list[str]:
     os.makedirs(out_dir, exist_ok=True)
     gif = leg_animation_gif(results, os.path.join(out_dir, ANIMATION_FILE))
     blocks = ski_blocks(summary) + [_animation_block(gif, summary["model"])]
-    paths = write_page(out_dir, f"skatesim report — {summary['case']} ({summary['model']})", blocks,
+    paths = write_page(out_dir, f"skatesim report — {_case(summary)} ({summary['model']})", blocks,
                        ski_figures(summary, results, measured, inputs))
     return paths[:-1] + [gif] + paths[-1:]
+
+
+# --------------------------------------------------------------------------- text
+def format_ski_summary(summary: dict) -> str:
+    """Plain-text summary of a ski analysis for the terminal."""
+    lines = [f"skatesim {summary.get('skatesim_version', '')}: model {summary['model']} on trial "
+             f"{summary.get('trial', _case(summary))!r} ({summary['samples']} samples, {summary['duration']:.2f} s)"]
+    if summary.get("description"):
+        lines.append(f"  {summary['description']}")
+    lines.append("parameters:")
+    for name, p in summary["parameters"].items():
+        lines.append(f"  {name:20s} = {p['value']:<10.6g} {p['unit']:8s} [{p['source']}]")
+    fits = summary.get("input_fits") or {}
+    if fits:
+        worst = min(fits.items(), key=lambda kv: kv[1]["pearson_r"] if kv[1]["pearson_r"] is not None else 2.0)
+        lines.append(f"free-w Fourier fits of the {len(fits)} input signals: Pearson r >= {worst[1]['pearson_r']:.6f} "
+                     f"(lowest: {worst[0]}, RMS {worst[1]['rms']:.3g} {worst[1].get('unit', '')})")
+    bm = summary.get("body_masses", {})
+    lines.append("body masses: " + ", ".join(f"{k} {v:.2f} kg" for k, v in bm.items())
+                 + f" (total {summary.get('total_mass', 0):.2f} kg)")
+    if summary["model"] == "ski-leg-inverse":
+        lines.append(f"force of the ski on the leg (N), weight m g = {summary['weight']:.0f} N:")
+        for c, s in summary["forces"].items():
+            lines.append(f"  {c:17s} mean {s['mean']:8.1f}  max {s['max']:8.1f} at {s['t_max']:.3f} s  "
+                         f"min {s['min']:8.1f} at {s['t_min']:.3f} s")
+        ff = summary["fourier_fit_resultant"]
+        lines.append(f"free-w Fourier fit of the resultant (eq. 22, {ff['n_harmonics']} harmonics): "
+                     f"w = {ff['w']:.3f} rad/s, r = {ff['pearson_r']:.4f}, RMS {ff['rms']:.1f} N")
+        k = summary["kinematics_vs_measured"]
+        lines.append("thigh direction, model (hinge knee) vs the measured thigh: max "
+                     f"{np.degrees(k['thigh_direction_difference_max']):.1f} deg")
+        mf = summary.get("measured_forces")
+        if mf:
+            for c, a in mf.items():
+                lines.append(f"measured {c}: r = {a['pearson_r']:.3f}, bias {a['bias']:.1f} N, "
+                             f"95 % limits [{a['lower']:.1f}, {a['upper']:.1f}] N")
+    else:
+        lines.append(f"travel velocity: {summary['travel_velocity']:.3f} m/s "
+                     f"({summary['travel_velocity_definition']}); final {summary['final_velocity']:.3f} m/s")
+        if summary.get("travel_velocity_measured") is not None:
+            lines.append(f"measured travel velocity of the trial: {summary['travel_velocity_measured']:.3f} m/s")
+    lines.append("comparison with the paper:")
+    for c in summary.get("comparison_with_paper", []):
+        mark = {True: "agrees", False: "differs", None: "n/a"}[c["agrees"]]
+        lines.append(f"  [{mark:7s}] {c['item']}: {c['note']}")
+    r = summary.get("residuals", {})
+    if r:
+        lines.append("constraint residuals: " + ", ".join(f"{k} {v:.2g}" for k, v in r.items()))
+    for w in summary.get("warnings", []):
+        lines.append(f"warning: {w}")
+    return "\n".join(lines)
