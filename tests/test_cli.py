@@ -15,7 +15,7 @@ from skatesim.virtual.skater import RIDERS, make_trial
 SPEC_COLUMNS = ["time", "body_x", "body_y", "body_vx", "body_vy", "body_ax", "body_ay",
                 "skate_l_x", "skate_l_y", "skate_r_x", "skate_r_y",
                 "skate_l_force_lateral", "skate_r_force_lateral", "skate_l_normal", "skate_r_normal",
-                "leg_power_l", "leg_power_r", "active"]
+                "skate_l_leg_power", "skate_r_leg_power", "active"]
 
 
 @pytest.fixture(scope="module")

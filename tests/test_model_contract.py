@@ -228,10 +228,25 @@ def test_example_returns_a_trial_and_refuses_unknown_names():
         skatesim.example("no-such-trial")
 
 
-def test_cli_and_python_give_the_same_numbers(tmp_path):
+#: Small settings that keep the CLI-versus-Python check quick (the contract test above runs the defaults).
+QUICK = {"ski-leg-forward": {"strides": 4.0}}
+
+
+@pytest.mark.parametrize("name", list(EXAMPLE_OF))
+def test_cli_and_python_give_the_same_numbers(name, tmp_path):
+    """``skatesim analyze --example E`` and ``skatesim.analyze(skatesim.example(E), model=M)`` agree."""
     from skatesim.cli import main
-    assert main(["analyze", "--example", "speed-skating-straight", "--no-report", "--out", str(tmp_path)]) == 0
+    sets = [a for k, v in QUICK.get(name, {}).items() for a in ("--set", f"{k}={v}")]
+    assert main(["analyze", "--example", EXAMPLE_OF[name], "--model", name, "--no-report", *sets,
+                 "--out", str(tmp_path)]) == 0
     cli = json.loads((tmp_path / "summary.json").read_text())
-    py = skatesim.analyze(skatesim.example("speed-skating-straight"), model="three-mass-2d")
-    assert cli["metrics"]["J_min"] == py.summary["metrics"]["J_min"]
-    assert cli["mean_speed"] == py.summary["mean_speed"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", skatesim.SkatesimWarning)
+        py = skatesim.analyze(skatesim.example(EXAMPLE_OF[name]), model=name, overrides=QUICK.get(name))
+    assert cli["model"] == py.summary["model"] == name
+    assert cli["metrics"] == json.loads(json.dumps(py.summary["metrics"]))
+    assert cli["parameters"] == json.loads(json.dumps(py.summary["parameters"]))
+    table = pd.read_csv(tmp_path / "results.csv")
+    numeric = [c for c in table.columns if table[c].dtype.kind in "fi"]
+    np.testing.assert_allclose(table[numeric].to_numpy(float), py.results[numeric].to_numpy(float),
+                               rtol=1e-8, atol=1e-9)

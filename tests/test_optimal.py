@@ -147,7 +147,7 @@ def test_push_and_lean_outputs_match_the_results_table():
     assert np.max(np.abs(w_tab - (e1["v"] - e0["u"] * e1["steer"]))[inner]) < 1e-9
     # The push is the part of the leg power done across the blade: the rest (along the blade)
     # is small compared with it.
-    P_leg = df["leg_power_l"].to_numpy()
+    P_leg = df["skate_l_leg_power"].to_numpy()
     assert np.mean(np.abs(P_leg - F_tab * w_tab)[inner]) < 0.2 * np.mean(np.abs(P_leg)[inner])
 
 
@@ -162,7 +162,7 @@ def test_positive_work_bounds_the_net_work_and_matches_a_fine_quadrature():
     t = np.linspace(0.0, pat.period / 2, 4 * n + 1)
     df = simulate(pat.inputs(t, [0, 0, *v0]), P).to_pandas()
     for i, side in enumerate("lr"):
-        fine = np.trapezoid(np.maximum(df[f"leg_power_{side}"].to_numpy(), 0.0), t)
+        fine = np.trapezoid(np.maximum(df[f"skate_{side}_leg_power"].to_numpy(), 0.0), t)
         # softplus over-counts by at most SOFTPLUS_POWER ln 2 W where P crosses 0; quadrature error on top.
         assert fine - 0.5 <= W_pos[i] <= fine + tr.SOFTPLUS_POWER * np.log(2) * pat.period / 2 + 0.5
 
@@ -290,7 +290,7 @@ def test_optimal_result_is_a_model_result_with_units(opt):
     df = opt.table
     assert set(df.attrs["units"]) == set(df.columns)
     assert df.attrs["units"]["body_vx"] == "m/s" and df.attrs["units"]["skate_l_force_lateral"] == "N"
-    assert df.attrs["units"]["leg_power_l"] == "W" and df.attrs["units"]["time"] == "s"
+    assert df.attrs["units"]["skate_l_leg_power"] == "W" and df.attrs["units"]["time"] == "s"
     np.testing.assert_array_equal(df["time"].to_numpy(), opt.t)
     np.testing.assert_array_equal(df["body_x"].to_numpy(), opt.resimulated.columns["body_x"])
     assert opt.energy == opt.resimulated.energy

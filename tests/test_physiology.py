@@ -27,10 +27,10 @@ def one_stroke(F=500.0, u=0.3, complete=True, exact=None):
     v = 0.1 + 0.3 * T**2
     df = pd.DataFrame({
         "time": T, "active": ["l"] * T.size,
-        "u_l": np.full(T.size, u), "v_l": v,
-        "u_r": np.full(T.size, 0.1), "v_r": np.full(T.size, 0.1),
+        "skate_l_u": np.full(T.size, u), "skate_l_v": v,
+        "skate_r_u": np.full(T.size, 0.1), "skate_r_v": np.full(T.size, 0.1),
         "skate_l_force_lateral": np.full(T.size, F), "skate_r_force_lateral": np.zeros(T.size),
-        "leg_power_l": F * 0.6 * T if exact is None else exact, "leg_power_r": np.zeros(T.size),
+        "skate_l_leg_power": F * 0.6 * T if exact is None else exact, "skate_r_leg_power": np.zeros(T.size),
     })
     strokes = [{"side": "l", "t_start": 0.0, "t_end": 1.0, "duration": 1.0, "complete": complete,
                 "power_avg": 150.0}]
@@ -76,10 +76,10 @@ def test_stroke_uses_only_active_samples_of_its_side():
     active = np.where(t < 1.0, "l", "r")
     tau = np.where(t < 1.0, t, t - 1.0)
     v = 0.1 + 0.3 * tau**2               # jumps back at the switch, like a new input piece
-    df = pd.DataFrame({"time": t, "active": active, "u_l": 0 * t, "v_l": v, "u_r": 0 * t, "v_r": v,
+    df = pd.DataFrame({"time": t, "active": active, "skate_l_u": 0 * t, "skate_l_v": v, "skate_r_u": 0 * t, "skate_r_v": v,
                        "skate_l_force_lateral": np.where(active == "l", 500.0, 0.0),
                        "skate_r_force_lateral": np.where(active == "r", 500.0, 0.0),
-                       "leg_power_l": 0 * t, "leg_power_r": 0 * t})
+                       "skate_l_leg_power": 0 * t, "skate_r_leg_power": 0 * t})
     strokes = [{"side": "l", "t_start": 0.0, "t_end": 1.0, "complete": True},
                {"side": "r", "t_start": 1.0, "t_end": 2.0, "complete": True}]
     rows = stroke_power(df, strokes)
@@ -93,8 +93,8 @@ def test_stroke_uses_only_active_samples_of_its_side():
 
 def test_missing_column_is_named():
     df, strokes = one_stroke()
-    with pytest.raises(MissingSignalError, match="v_l"):
-        stroke_power(df.drop(columns="v_l"), strokes)
+    with pytest.raises(MissingSignalError, match="skate_l_v"):
+        stroke_power(df.drop(columns="skate_l_v"), strokes)
 
 
 # ------------------------------------------------------------------ force-velocity
@@ -184,7 +184,7 @@ def test_leg_length_random_limits_seeded():
 
 def test_swinging_leg_extension_is_checked_too():
     df, strokes = one_stroke(u=0.0)       # active leg max 0.4 m
-    df["u_r"] = 0.6                       # swinging leg sqrt(0.36 + 0.01) = 0.608 m
+    df["skate_r_u"] = 0.6                       # swinging leg sqrt(0.36 + 0.01) = 0.608 m
     _, w = check_limits(df, strokes, Limits(leg_length=0.5))
     assert len(w) == 1 and "right leg (swinging)" in w[0] and "0.608 m" in w[0]
 
@@ -244,7 +244,7 @@ def test_exact_power_option():
 def test_power_at_non_extending_samples_is_counted_not_warned():
     # Leg shortening (v = 0.4 - 0.3 t^2) with an outward ice force: P = F_T v̇ > 0 at v̇ < 0.
     df, strokes = one_stroke(F=-500.0)
-    df["v_l"] = 0.4 - 0.3 * T**2
+    df["skate_l_v"] = 0.4 - 0.3 * T**2
     report, w = check_limits(df, strokes, Limits(power_max=ForceVelocity(f0=100.0, vmax=1.0)))
     assert w == []
     c = report["checks"]["power_max"]

@@ -61,7 +61,7 @@ def synthetic(seed: int = 0, *, normals: bool = True, raw_inputs: bool = True,
         res[f"skate_{side}_force_lateral"] = np.where(on, push, 0.0)
         res[f"skate_{side}_normal"] = (np.where(on, MASS * G + 0.5 * push, 0.0)
                                        if normals else np.nan)
-        res[f"leg_power_{side}"] = np.where(on, 500.0 * np.sin(2 * np.pi * phase), 0.0)
+        res[f"skate_{side}_leg_power"] = np.where(on, 500.0 * np.sin(2 * np.pi * phase), 0.0)
     res["active"] = active
 
     meas = res[["time", "body_x", "body_y", "body_vx", "body_vy", "body_ax", "body_ay"]].copy()
@@ -76,12 +76,12 @@ def synthetic(seed: int = 0, *, normals: bool = True, raw_inputs: bool = True,
 
     inp = pd.DataFrame({"time": t})
     for side in "lr":
-        inp[f"u_{side}"] = -0.2 + 0.4 * phase
-        inp[f"v_{side}"] = 0.2 + 0.6 * phase
-        inp[f"steer_{side}"] = 0.15 * np.sin(np.pi * phase)
+        inp[f"skate_{side}_u"] = -0.2 + 0.4 * phase
+        inp[f"skate_{side}_v"] = 0.2 + 0.6 * phase
+        inp[f"skate_{side}_steer"] = 0.15 * np.sin(np.pi * phase)
         if raw_inputs:
             for q in ("u", "v", "steer"):
-                inp[f"{q}_{side}_meas"] = inp[f"{q}_{side}"] + rng.normal(0.0, 0.01, N)
+                inp[f"skate_{side}_{q}_meas"] = inp[f"skate_{side}_{q}"] + rng.normal(0.0, 0.01, N)
 
     summary = {
         "model": "three-mass-2d",

@@ -209,7 +209,7 @@ def test_leg_power_is_leg_force_times_extension_velocity(run):
     for side in ("l", "r"):
         F = leg_forces(c, p, side)
         rel = np.array([c[f"skate_{side}_vx"] - c["body_vx"], c[f"skate_{side}_vy"] - c["body_vy"]])
-        np.testing.assert_allclose(c[f"leg_power_{side}"], np.sum(F * rel, axis=0), rtol=0, atol=1e-6 * p.mass * p.g)
+        np.testing.assert_allclose(c[f"skate_{side}_leg_power"], np.sum(F * rel, axis=0), rtol=0, atol=1e-6 * p.mass * p.g)
 
 
 # --------------------------------------------------------------------------- 4. energy
@@ -241,7 +241,7 @@ def test_work_energy_theorem_inside_each_stroke(fine_run):
     inputs, res = fine_run
     c, p, t = res.columns, PARAMS, res.t
     ke = np.asarray(c["kinetic_energy"], float)
-    P = c["leg_power_l"] + c["leg_power_r"]
+    P = c["skate_l_leg_power"] + c["skate_r_leg_power"]
     for name, mi in masses(p).items():
         v = np.array([c[f"{name}_vx"], c[f"{name}_vy"]])
         P = P - (mi / p.mass) * p.k1 * np.hypot(*v) ** 3
@@ -252,7 +252,7 @@ def test_work_energy_theorem_inside_each_stroke(fine_run):
     for a, b in zip(edges[:-1], edges[1:]):
         sl = slice(a, b)               # samples of one stroke (all after the switch projection)
         work = simpson(P[sl], x=t[sl])
-        leg = simpson(np.abs(c["leg_power_l"][sl] + c["leg_power_r"][sl]), x=t[sl])
+        leg = simpson(np.abs(c["skate_l_leg_power"][sl] + c["skate_r_leg_power"][sl]), x=t[sl])
         assert ke[b - 1] - ke[a] == pytest.approx(work, abs=1e-4 * leg)
 
 
@@ -327,7 +327,7 @@ def test_mirrored_pattern_gives_mirrored_motion(run):
         np.testing.assert_allclose(b[f"skate_{s}_y"], -a[f"skate_{o}_y"], atol=tol)
         np.testing.assert_allclose(b[f"skate_{s}_steer"], -a[f"skate_{o}_steer"], atol=tol)
         np.testing.assert_allclose(b[f"skate_{s}_force_lateral"], a[f"skate_{o}_force_lateral"], atol=1e-6)
-        np.testing.assert_allclose(b[f"leg_power_{s}"], a[f"leg_power_{o}"], atol=1e-6)
+        np.testing.assert_allclose(b[f"skate_{s}_leg_power"], a[f"skate_{o}_leg_power"], atol=1e-6)
     assert mres.energy["work_legs"] == pytest.approx(res.energy["work_legs"], rel=1e-9)
 
 
@@ -352,9 +352,9 @@ def test_result_table(run):
     df = res.to_pandas()
     assert list(df.columns[:3]) == ["time", "body_x", "body_y"]
     assert len(df) == res.t.size
-    for name in ("skate_l_force_lateral", "skate_r_force_friction", "u_l", "v_r", "kinetic_energy", "active"):
+    for name in ("skate_l_force_lateral", "skate_r_force_friction", "skate_l_u", "skate_r_v", "kinetic_energy", "active"):
         assert name in df.columns
     # The inputs come back out unchanged (u, v, steer of the pattern, project frame).
     u, v, steer = PATTERN.shapes(res.t / PATTERN.period)
-    np.testing.assert_allclose(df["v_l"], v, atol=0.03)      # 6-harmonic fit of the shape
+    np.testing.assert_allclose(df["skate_l_v"], v, atol=0.03)      # 6-harmonic fit of the shape
     np.testing.assert_allclose(df["skate_l_steer"], steer, atol=0.01)

@@ -297,7 +297,7 @@ def test_two_mass_3d_reduces_to_three_mass_2d_with_a_rigid_inactive_skate(steady
     three = three_mass_2d.simulate(frozen, ThreeMassParams(mass=65.0, alpha=2 * eta, k1=0.0))
     a, b = two.columns, three.columns
     for name in ("body_x", "body_y", "body_vx", "body_vy", "body_ax", "body_ay",
-                 "skate_l_force_lateral", "skate_r_force_lateral", "leg_power_l", "leg_power_r",
+                 "skate_l_force_lateral", "skate_r_force_lateral", "skate_l_leg_power", "skate_r_leg_power",
                  "kinetic_energy"):
         scale = max(1.0, np.abs(b[name]).max())
         np.testing.assert_allclose(a[name], b[name], rtol=0, atol=1e-9 * scale, err_msg=name)

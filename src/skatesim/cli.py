@@ -259,14 +259,11 @@ def _limits(args):
 
 
 def _cmd_examples(args) -> int:
-    from .ski.cases import CASES
     from .virtual.examples import DEFAULT_EXAMPLE, EXAMPLES
     for name, text in EXAMPLES.items():
         mark = " (default)" if name == DEFAULT_EXAMPLE else ""
         print(f"{name}{mark}\n    {text}")
-    for name, case in CASES.items():
-        print(f"{name} (paper case, --model {case.model})\n    {case.description}")
-    print("\nrun one with: skatesim analyze --example NAME --out DIR")
+    print("\nrun one with: skatesim analyze --example NAME --out DIR (the model its sidecar names, or --model)")
     return 0
 
 

@@ -16,7 +16,7 @@ it changes nothing in the simulation.
 
 Everything is SI (m, s, N, W, J). Input is a ``three-mass-2d`` results
 DataFrame (``ThreeMassResult.to_pandas()``: ``time``, ``u_{s}``, ``v_{s}``,
-``skate_{s}_force_lateral``, ``leg_power_{s}``, ``active``) and its
+``skate_{s}_force_lateral``, ``skate_{s}_leg_power``, ``active``) and its
 ``strokes`` list. See ``docs/physiology.md``.
 
 Sign conventions (``docs/conventions.md``): ``skate_{s}_force_lateral`` is the
@@ -317,7 +317,7 @@ def stroke_series(results_df, stroke) -> dict:
     dict
         ``time`` (s), ``force_lateral`` F_T (N, medial positive), ``v``
         (m), ``v_dot`` (m/s), ``power_eq29`` = F_T v̇ (W), ``power_exact``
-        = ``leg_power_{side}`` (W), ``extension`` = sqrt(u^2 + v^2) (m,
+        = ``skate_{side}_leg_power`` (W), ``extension`` = sqrt(u^2 + v^2) (m,
         horizontal only), ``swing_extension`` of the other leg (m).
     """
     side = stroke["side"]
@@ -325,18 +325,18 @@ def stroke_series(results_df, stroke) -> dict:
     sel = _stroke_mask(results_df, stroke)
     t = _col(results_df, "time")[sel]
     F = _col(results_df, f"skate_{side}_force_lateral")[sel]
-    u = _col(results_df, f"u_{side}")[sel]
-    v = _col(results_df, f"v_{side}")[sel]
+    u = _col(results_df, f"skate_{side}_u")[sel]
+    v = _col(results_df, f"skate_{side}_v")[sel]
     if t.size >= 3:
         v_dot = np.gradient(v, t, edge_order=2)
     elif t.size == 2:
         v_dot = np.gradient(v, t)
     else:
         v_dot = np.full(t.shape, np.nan)
-    power_exact = (_col(results_df, f"leg_power_{side}")[sel] if f"leg_power_{side}" in results_df
+    power_exact = (_col(results_df, f"skate_{side}_leg_power")[sel] if f"skate_{side}_leg_power" in results_df
                    else np.full(t.shape, np.nan))
-    if f"u_{other}" in results_df and f"v_{other}" in results_df:
-        swing = np.hypot(_col(results_df, f"u_{other}")[sel], _col(results_df, f"v_{other}")[sel])
+    if f"skate_{other}_u" in results_df and f"skate_{other}_v" in results_df:
+        swing = np.hypot(_col(results_df, f"skate_{other}_u")[sel], _col(results_df, f"skate_{other}_v")[sel])
     else:
         swing = np.full(t.shape, np.nan)
     return {"time": t, "force_lateral": F, "v": v, "v_dot": v_dot, "power_eq29": F * v_dot,
@@ -368,7 +368,7 @@ def stroke_power(results_df, strokes) -> list[dict]:
     ----------
     results_df : pandas.DataFrame
         ``three-mass-2d`` results (``time``, ``active``, ``u_{s}``, ``v_{s}``,
-        ``skate_{s}_force_lateral``, ``leg_power_{s}``).
+        ``skate_{s}_force_lateral``, ``skate_{s}_leg_power``).
     strokes : list of dict
         ``ThreeMassResult.strokes`` (``side``, ``t_start``, ``t_end``,
         optional ``complete``, ``power_avg``).
@@ -381,7 +381,7 @@ def stroke_power(results_df, strokes) -> list[dict]:
         ``eq29_power_avg`` (W, eq. 28 of ``F_T v̇``), ``eq29_work`` (J),
         ``eq29_power_peak`` (W), ``eq29_t_peak`` (s),
         ``eq29_extension_velocity_at_peak`` (m/s, v̇ at the peak);
-        the same with prefix ``exact_`` for ``leg_power_{side}``;
+        the same with prefix ``exact_`` for ``skate_{side}_leg_power``;
         ``model_power_avg`` (W, the model's RK4-integrated stroke average,
         over the stroke including the interval to the next switch sample);
         ``extension_velocity_max`` (m/s); ``leg_extension_max`` (m,
@@ -449,7 +449,7 @@ def check_limits(results_df, strokes, limits: Limits, *, power: str = "eq29") ->
     power : {"eq29", "exact"}
         Leg power checked: ``"eq29"`` (default) ``F_T v̇``, the quantity the
         seed's constraint and force-velocity relation are stated for; or
-        ``"exact"``, the model's ``leg_power_{side}`` (includes the steer
+        ``"exact"``, the model's ``skate_{side}_leg_power`` (includes the steer
         term and skate inertia; its peaks need not coincide with v̇ > 0).
 
     Returns
@@ -469,7 +469,7 @@ def check_limits(results_df, strokes, limits: Limits, *, power: str = "eq29") ->
     rows = stroke_power(results_df, strokes)
     series = [stroke_series(results_df, s) for s in strokes]
     checks, warnings, not_checked = {}, [], []
-    label = "F_T dv/dt, eq. 29" if power == "eq29" else "exact leg power, leg_power_l/r"
+    label = "F_T dv/dt, eq. 29" if power == "eq29" else "exact leg power, skate_l/r_leg_power"
 
     # ---- leg length
     if limits.leg_length is None:

@@ -68,8 +68,12 @@ _FRAME_ALIASES = {"xforwardyleftzup", "xforwardytotheleftzup", "xforwardytotheat
 _READ_DIAGNOSTICS = ("conversions", "warnings")
 
 
+#: Unit (from :func:`skatesim.columns.unit_of`) -> quantity kind whose units a reader converts.
+_KIND_OF_UNIT = {"s": "time", "m": "position", "rad": "angle", "N": "force"}
+
+
 def column_kind(name: str) -> str | None:
-    """Quantity kind of a column, from its name.
+    """Quantity kind of a column, from its name (the one column grammar, :mod:`skatesim.columns`).
 
     Parameters
     ----------
@@ -79,28 +83,26 @@ def column_kind(name: str) -> str | None:
     Returns
     -------
     str or None
-        ``"time"`` for ``time``; ``"flag"`` for names ending in ``_contact``;
-        ``"force"`` for names ending in ``_normal`` / ``_lateral`` or containing
-        ``_force``; ``"angle"`` for names ending in ``_steer``, ``_lean`` or
-        ``_angle``; ``"position"`` for names ending in ``_x``, ``_y``, ``_z``;
-        ``None`` otherwise (read as-is, no unit conversion).
+        ``"time"``, ``"flag"`` (``_contact``), ``"force"`` (N), ``"angle"``
+        (rad: ``_steer``, ``_lean``, ``_angle``, segment Euler angles
+        ``_phi``/``_theta``/``_psi``, ``_roll``/``_pitch``), ``"position"``
+        (m: ``_x``, ``_y``, ``_z``, ``_extension``, ``_length``); ``None``
+        otherwise (read as-is, no unit conversion).
 
     Examples
     --------
-    >>> [column_kind(c) for c in ("time", "body_x", "skate_l_lean", "skate_r_force_z")]
-    ['time', 'position', 'angle', 'force']
+    >>> [column_kind(c) for c in ("time", "body_x", "skate_l_lean", "skate_r_force_z", "lower_leg_psi")]
+    ['time', 'position', 'angle', 'force', 'angle']
     """
-    if name == "time":
-        return "time"
+    from ..columns import unit_of
+
     if name.endswith("_contact"):
         return "flag"
-    if name.endswith(("_normal", "_lateral")) or "_force" in name:
-        return "force"
-    if name.endswith(("_steer", "_lean", "_angle")):
-        return "angle"
-    if name.endswith(("_x", "_y", "_z")):
-        return "position"
-    return None
+    try:
+        unit = unit_of(name)
+    except KeyError:
+        return None
+    return _KIND_OF_UNIT.get(unit)
 
 
 def _lines(lines: np.ndarray, idx: np.ndarray) -> str:

@@ -396,7 +396,7 @@ def inputs_from(trial, *, switching: str = "auto", margin: float = 0.25, period=
         if f"skate_{side}_steer" in trial:
             psi = np.asarray(trial[f"skate_{side}_steer"], float)
         uu, vv = leg_extension(bx, by, sx, sy, psi, side)
-        samples[f"u_{side}_meas"], samples[f"v_{side}_meas"], samples[f"steer_{side}_meas"] = uu, vv, psi
+        samples[f"skate_{side}_u_meas"], samples[f"skate_{side}_v_meas"], samples[f"skate_{side}_steer_meas"] = uu, vv, psi
         for q, series in (("rel_x", rel_x), ("rel_y", rel_y), ("steer", steer_fit)):
             if series is not None:
                 quality[f"skate_{side}_{q}"] = {"rms": float(max(p.rms for p in series.pieces)),
@@ -469,10 +469,10 @@ RESULT_COLUMNS = (
     "body_x", "body_y", "body_vx", "body_vy", "body_ax", "body_ay",
     "skate_l_x", "skate_l_y", "skate_r_x", "skate_r_y",
     "skate_l_force_lateral", "skate_r_force_lateral", "skate_l_normal", "skate_r_normal",
-    "leg_power_l", "leg_power_r", "active",
+    "skate_l_leg_power", "skate_r_leg_power", "active",
     "skate_l_vx", "skate_l_vy", "skate_r_vx", "skate_r_vy",
     "skate_l_ax", "skate_l_ay", "skate_r_ax", "skate_r_ay",
-    "skate_l_steer", "skate_r_steer", "u_l", "v_l", "u_r", "v_r",
+    "skate_l_steer", "skate_r_steer", "skate_l_u", "skate_l_v", "skate_r_u", "skate_r_v",
     "skate_l_force_friction", "skate_r_force_friction", "kinetic_energy",
 )
 
@@ -728,12 +728,12 @@ def _outputs(inputs: ThreeMassInputs, params: ThreeMassParams, states: np.ndarra
         "skate_l_vx": vel[2], "skate_l_vy": -vel[3], "skate_r_vx": vel[4], "skate_r_vy": -vel[5],
         "skate_l_ax": out["ax"] + rel_acc[0], "skate_l_ay": -(out["ay"] + rel_acc[1]),
         "skate_r_ax": out["ax"] + rel_acc[2], "skate_r_ay": -(out["ay"] + rel_acc[3]),
-        "leg_power_l": out["Pl"], "leg_power_r": out["Pr"],
+        "skate_l_leg_power": out["Pl"], "skate_r_leg_power": out["Pr"],
         "active": active.astype(object),
     }
     _, steer_l, steer_r = from_paper_frame(np.zeros_like(t), pre[2], pre[5])
     cols["skate_l_steer"], cols["skate_r_steer"] = steer_l, steer_r
-    cols["u_l"], cols["v_l"], cols["u_r"], cols["v_r"] = pre[0], pre[1], pre[3], pre[4]
+    cols["skate_l_u"], cols["skate_l_v"], cols["skate_r_u"], cols["skate_r_v"] = pre[0], pre[1], pre[3], pre[4]
     for side in SIDES:
         on = active == side
         # -lambda: the constraint force +lambda*G points to the skate's outside.
@@ -790,7 +790,7 @@ def _strokes(inputs: ThreeMassInputs, cols: dict, states: np.ndarray) -> list:
         i1 = min(idx[-1] + 1, t.size - 1)
         work = float(states[i1, j] - states[idx[0], j])
         dur = float(t[i1] - t[idx[0]])
-        power = cols[f"leg_power_{side}"][sel]
+        power = cols[f"skate_{side}_leg_power"][sel]
         out.append({
             "side": side, "t_start": float(a), "t_end": float(b), "duration": float(b - a),
             "complete": bool(0 < k < len(inputs.schedule.sides) - 1),
@@ -857,8 +857,8 @@ class SpeedSkatingModel:
         t = inputs.time
         cols = result.columns
         measured = pd.DataFrame({"time": t, **{k: v for k, v in inputs.measured.items()}})
-        inputs_df = pd.DataFrame({"time": t, "u_l": cols["u_l"], "v_l": cols["v_l"], "steer_l": cols["skate_l_steer"],
-                                  "u_r": cols["u_r"], "v_r": cols["v_r"], "steer_r": cols["skate_r_steer"],
+        inputs_df = pd.DataFrame({"time": t, "skate_l_u": cols["skate_l_u"], "skate_l_v": cols["skate_l_v"], "skate_l_steer": cols["skate_l_steer"],
+                                  "skate_r_u": cols["skate_r_u"], "skate_r_v": cols["skate_r_v"], "skate_r_steer": cols["skate_r_steer"],
                                   **inputs.samples})
         return {"measured": measured, "inputs": inputs_df}
 

@@ -66,15 +66,15 @@ def pattern_from_trial(trial, *, n_harmonics: int = 6, switching: str = "auto",
     H = int(n_harmonics)
     phases, ys = [], {"u": [], "v": [], "steer": []}
     for side, shift, sgn in (("l", 0.0, 1.0), ("r", T / 2, -1.0)):
-        u = inputs.samples.get(f"u_{side}_meas")
+        u = inputs.samples.get(f"skate_{side}_u_meas")
         if u is None:
             raise SkatesimError("the trial's inputs carry no raw leg extensions to fold into a pattern")
-        ok = np.isfinite(u) & np.isfinite(inputs.samples[f"v_{side}_meas"]) & \
-            np.isfinite(inputs.samples[f"steer_{side}_meas"])
+        ok = np.isfinite(u) & np.isfinite(inputs.samples[f"skate_{side}_v_meas"]) & \
+            np.isfinite(inputs.samples[f"skate_{side}_steer_meas"])
         phases.append(np.mod(t[ok] - tL - shift, T))
         ys["u"].append(u[ok])
-        ys["v"].append(inputs.samples[f"v_{side}_meas"][ok])
-        ys["steer"].append(sgn * inputs.samples[f"steer_{side}_meas"][ok])
+        ys["v"].append(inputs.samples[f"skate_{side}_v_meas"][ok])
+        ys["steer"].append(sgn * inputs.samples[f"skate_{side}_steer_meas"][ok])
     ph = np.concatenate(phases)
     if ph.size < 4 * H + 4:
         raise TrialTooShortError(f"only {ph.size} usable samples to fold into a {H}-harmonic pattern")

@@ -136,7 +136,7 @@ def check_constraints(df: pd.DataFrame, pattern, limits, params, *, switch_work:
     """Largest violation of every constraint, recomputed from a re-simulated results table.
 
     Forces, leg powers, positions and velocities come from the table
-    (``skate_*``, ``leg_power_*``, ``body_*``, ``active``, ``u_* v_*``), not
+    (``skate_*``, ``skate_*_leg_power``, ``body_*``, ``active``, ``u_* v_*``), not
     from the optimiser; the push force and velocity of the force-velocity
     limit and the lean of the balance limit are rebuilt from them
     (:func:`_push_from_table`). Only the steer rate is the pattern's analytic
@@ -164,15 +164,15 @@ def check_constraints(df: pd.DataFrame, pattern, limits, params, *, switch_work:
     t = df["time"].to_numpy()
     T = pattern.period
     out = {}
-    ext = np.concatenate([np.hypot(df[f"u_{s}"], df[f"v_{s}"]) for s in "lr"])
+    ext = np.concatenate([np.hypot(df[f"skate_{s}_u"], df[f"skate_{s}_v"]) for s in "lr"])
     out["leg_max_m"] = float(max(0.0, ext.max() - limits.leg_max))
     out["leg_min_m"] = float(max(0.0, limits.leg_min - ext.min()))
-    vv = np.concatenate([df["v_l"], df["v_r"]])
+    vv = np.concatenate([df["skate_l_v"], df["skate_r_v"]])
     out["v_min_m"] = float(max(0.0, limits.v_min - vv.min()))
     shift = {"l": 0.0, "r": T / 2}
     rate = np.concatenate([pattern.series("steer", shift[s], 1.0 if s == "l" else -1.0)(t, 1) for s in "lr"])
     out["steer_rate_rad_s"] = float(max(0.0, np.abs(rate).max() - limits.steer_rate_max))
-    out["input_mismatch_m"] = float(max(np.max(np.abs(df[f"v_{s}"].to_numpy() - pattern.series("v", shift[s])(t)))
+    out["input_mismatch_m"] = float(max(np.max(np.abs(df[f"skate_{s}_v"].to_numpy() - pattern.series("v", shift[s])(t)))
                                         for s in "lr"))
     push = {s: _push_from_table(df, s, params) for s in "lr"}
     active = df["active"].astype(str).to_numpy()
@@ -180,7 +180,7 @@ def check_constraints(df: pd.DataFrame, pattern, limits, params, *, switch_work:
         # The vertical quantities from the table's body height and its derivatives.
         Pz, F_z, z_com = vertical_terms(params, df["body_z"].to_numpy(), df["body_vz"].to_numpy(),
                                         df["body_az"].to_numpy())
-        leg3 = max(float(np.max(np.sqrt(df[f"u_{s}"] ** 2 + df[f"v_{s}"] ** 2 + df["body_z"] ** 2)[active == s]))
+        leg3 = max(float(np.max(np.sqrt(df[f"skate_{s}_u"] ** 2 + df[f"skate_{s}_v"] ** 2 + df["body_z"] ** 2)[active == s]))
                    for s in "lr")
         out["leg_length_m"] = max(0.0, leg3 - limits.leg_length)
         out["height_m"] = float(max(0.0, limits.height_min - df["body_z"].min(),
@@ -189,7 +189,7 @@ def check_constraints(df: pd.DataFrame, pattern, limits, params, *, switch_work:
         Pz = np.zeros(t.shape)
         F_z, z_com = np.full(t.shape, params.mass * params.g), np.full(t.shape, limits.com_height)
     worst_fv, worst_avg, worst_bal = 0.0, 0.0, 0.0
-    P_act = {s: df[f"leg_power_{s}"].to_numpy() + np.where(active == s, Pz, 0.0) for s in "lr"}
+    P_act = {s: df[f"skate_{s}_leg_power"].to_numpy() + np.where(active == s, Pz, 0.0) for s in "lr"}
     P_pos = np.maximum(P_act["l"], 0.0) + np.maximum(P_act["r"], 0.0)
     worst_rec = 0.0
     for side, a, b, sel in _strokes(df, T / 2):
@@ -209,7 +209,7 @@ def check_constraints(df: pd.DataFrame, pattern, limits, params, *, switch_work:
                         p_eq29 - limits.power_avg)
         # Propulsion by the push only: the recovery leg does no net work over the stroke.
         other = "r" if side == "l" else "l"
-        worst_rec = max(worst_rec, stroke_average(ts, df[f"leg_power_{other}"].to_numpy()[sel], a, b) * (b - a))
+        worst_rec = max(worst_rec, stroke_average(ts, df[f"skate_{other}_leg_power"].to_numpy()[sel], a, b) * (b - a))
     out["touchdown_work_J"] = max(0.0, float(switch_work))
     out["recovery_work_J"] = worst_rec
     out["power_max_W"] = max(0.0, worst_fv)
@@ -261,7 +261,7 @@ def power_per_stroke(df: pd.DataFrame, pattern) -> list:
     ``v'`` the pattern's input rate, as in :func:`check_constraints`).
     """
     t = df["time"].to_numpy()
-    P_pos = np.maximum(df["leg_power_l"].to_numpy(), 0.0) + np.maximum(df["leg_power_r"].to_numpy(), 0.0)
+    P_pos = np.maximum(df["skate_l_leg_power"].to_numpy(), 0.0) + np.maximum(df["skate_r_leg_power"].to_numpy(), 0.0)
     rows = []
     T = pattern.period
     for side, a, b, sel in _strokes(df, T / 2):
@@ -270,7 +270,7 @@ def power_per_stroke(df: pd.DataFrame, pattern) -> list:
         F = df[f"skate_{side}_force_lateral"].to_numpy()[sel]
         rows.append({"side": side, "t_start": float(a), "duration": float(b - a),
                      "power_positive": stroke_average(ts, P_pos[sel], a, b),
-                     "power_active": stroke_average(ts, df[f"leg_power_{side}"].to_numpy()[sel], a, b),
+                     "power_active": stroke_average(ts, df[f"skate_{side}_leg_power"].to_numpy()[sel], a, b),
                      "power_eq29": stroke_average(ts, F * v_dot, a, b)})
     return rows
 

@@ -11,14 +11,14 @@ Column conventions (SI units: m, s, N, W, rad) follow the model output of
 ``results``
     ``time, body_x, body_y, body_vx, body_vy, body_ax, body_ay, skate_l_x,
     skate_l_y, skate_r_x, skate_r_y, skate_l_force_lateral,
-    skate_r_force_lateral, skate_l_normal, skate_r_normal, leg_power_l,
-    leg_power_r, active`` (``active`` is ``'l'`` or ``'r'``).
+    skate_r_force_lateral, skate_l_normal, skate_r_normal, skate_l_leg_power,
+    skate_r_leg_power, active`` (``active`` is ``'l'`` or ``'r'``).
 ``measured``
     same time base; ``time, body_*`` and optionally ``skate_*_normal`` and
     ``skate_*_x/y``.
 ``inputs``
-    ``time, u_l, v_l, steer_l, u_r, v_r, steer_r`` and optional raw samples
-    ``u_l_meas, v_l_meas, steer_l_meas, ...``.
+    ``time, skate_l_u, skate_l_v, skate_l_steer, skate_r_u, skate_r_v, skate_r_steer`` and optional raw samples
+    ``skate_l_u_meas, skate_l_v_meas, skate_l_steer_meas, ...``.
 
 Any column may be missing; what is absent is simply not drawn.
 
@@ -26,7 +26,7 @@ Example
 -------
 >>> import numpy as np, pandas as pd
 >>> t = np.arange(0, 1.4, 0.01)
->>> res = pd.DataFrame({"time": t, "leg_power_l": np.sin(t), "leg_power_r": np.cos(t),
+>>> res = pd.DataFrame({"time": t, "skate_l_leg_power": np.sin(t), "skate_r_leg_power": np.cos(t),
 ...                     "active": np.where(t < 0.7, "l", "r")})
 >>> fig = fig_leg_power(res)
 >>> len(fig.axes)
@@ -230,7 +230,7 @@ def fig_leg_extensions(inputs: pd.DataFrame, results: pd.DataFrame | None = None
         for i, (q, ylabel) in enumerate(rows):
             ax = axes[i, j]
             _shade_inactive(ax, results, side)
-            name = f"{q}_{side}"
+            name = f"skate_{side}_{q}"
             y = _col(inputs, name)
             ym = _col(inputs, f"{name}_meas")
             drawn = False
@@ -421,7 +421,7 @@ def fig_leg_power(results: pd.DataFrame) -> Figure:
     """
     return _per_skate_figure(
         results,
-        {s: f"leg_power_{s}" for s in SIDES},
+        {s: f"skate_{s}_leg_power" for s in SIDES},
         "leg power [W]",
         "Leg power per skate",
     )

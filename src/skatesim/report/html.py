@@ -104,7 +104,7 @@ def build_figures(summary: Mapping[str, Any] | None, results: pd.DataFrame | Non
     has_results = results is not None and "time" in results.columns
 
     if inputs is not None and "time" in inputs.columns and any(
-            c in inputs.columns for c in ("u_l", "v_l", "steer_l", "u_r", "v_r", "steer_r")):
+            c in inputs.columns for c in ("skate_l_u", "skate_l_v", "skate_l_steer", "skate_r_u", "skate_r_v", "skate_r_steer")):
         specs.append(FigureSpec(
             "fig_leg_extensions", "Leg extensions (model inputs)",
             "Model inputs per skate: the lines are the parametrised leg extensions u (skate "
@@ -136,7 +136,7 @@ def build_figures(summary: Mapping[str, Any] | None, results: pd.DataFrame | Non
                 "Force of the ice on each blade perpendicular to it (N); it is zero while the "
                 "skate is off the ice (gray) and its peak marks the push-off.",
                 lambda: F.fig_lateral_forces(results)))
-        if any(c in results.columns for c in ("leg_power_l", "leg_power_r")):
+        if any(c in results.columns for c in ("skate_l_leg_power", "skate_r_leg_power")):
             specs.append(FigureSpec(
                 "fig_leg_power", "Leg power",
                 "Power delivered by each leg (W, positive = the leg does work); the area under "

@@ -2,8 +2,8 @@
 
 Inputs are results tables of the re-simulated optimum and of the initial
 pattern (``OptimalResult.table`` and ``OptimalResult.initial.table``:
-``time``, ``u_l``, ``v_l``, ``skate_l_steer``, ``body_x``, ``body_y``,
-``skate_*_force_lateral``, ``leg_power_*``; the initial one may be None) and
+``time``, ``skate_l_u``, ``skate_l_v``, ``skate_l_steer``, ``body_x``, ``body_y``,
+``skate_*_force_lateral``, ``skate_*_leg_power``; the initial one may be None) and
 the power sweep (``OptimalResult.sweep`` or its rows, dicts).
 :mod:`skatesim.report.optimal` assembles them into the report.
 """
@@ -20,7 +20,7 @@ def fig_pattern(opt, init) -> Figure:
     """u, v (m) and steer (rad) of the left leg, optimal vs initial."""
     fig = Figure(figsize=(8, 6))
     axes = fig.subplots(3, 1, sharex=False)
-    for ax, col, unit in zip(axes, ("u_l", "v_l", "skate_l_steer"), ("m", "m", "rad")):
+    for ax, col, unit in zip(axes, ("skate_l_u", "skate_l_v", "skate_l_steer"), ("m", "m", "rad")):
         for df, style, label in ((opt, "-", "optimal"), (init, "--", "initial")):
             if df is not None and col in df:
                 ax.plot(df["time"], df[col], style, label=label)
@@ -58,7 +58,7 @@ def fig_forces_power(opt, init) -> Figure:
             continue
         F = df["skate_l_force_lateral"] + df["skate_r_force_lateral"]
         act = df["active"].astype(str).to_numpy()
-        P = np.where(act == "l", df["leg_power_l"], df["leg_power_r"])
+        P = np.where(act == "l", df["skate_l_leg_power"], df["skate_r_leg_power"])
         a1.plot(df["time"], F, style, label=label)
         a2.plot(df["time"], P, style, label=label)
     a1.set_ylabel("lateral force (N)")
