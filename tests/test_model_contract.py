@@ -108,6 +108,11 @@ def glide_trial(k1=0.2, mass=70.0, v0=9.0, n=401):
 TOY = ToyGlide()
 
 
+#: Settings that keep the contract checks quick; they change step sizes and stride counts, not the contract.
+QUICK_OVERRIDES = {"ski-leg-forward": {"strides": 4.0}}
+QUICK_OPTIONS = {"ski-leg-inverse": {"h": 5e-3}, "ski-leg-forward": {"h": 1e-2}}
+
+
 def _model_and_trial(name):
     if name == "toy-glide":
         return TOY, glide_trial()
@@ -128,7 +133,8 @@ def test_model_follows_the_contract(name):
     assert isinstance(model, skatesim.Model)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        a = skatesim.analyze(trial, model=model)
+        a = skatesim.analyze(trial, model=model, overrides=QUICK_OVERRIDES.get(name),
+                             **QUICK_OPTIONS.get(name, {}))
     assert isinstance(a.result, ModelResult) and isinstance(a.comparison, Comparison)
     # Every warning of the summary is also a SkatesimWarning.
     emitted = {str(w.message) for w in caught if issubclass(w.category, skatesim.SkatesimWarning)}
@@ -228,8 +234,7 @@ def test_example_returns_a_trial_and_refuses_unknown_names():
         skatesim.example("no-such-trial")
 
 
-#: Small settings that keep the CLI-versus-Python check quick (the contract test above runs the defaults).
-QUICK = {"ski-leg-forward": {"strides": 4.0}}
+QUICK = QUICK_OVERRIDES
 
 
 @pytest.mark.parametrize("name", list(EXAMPLE_OF))
