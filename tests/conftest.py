@@ -1,4 +1,4 @@
-"""Shared test infrastructure: cached virtual trials, fixture data, third-party samples.
+"""Shared test infrastructure: cached virtual trials, file ordering for xdist, third-party samples.
 
 Session-scoped fixtures
     ``example_trial``
@@ -8,9 +8,6 @@ Session-scoped fixtures
         The identification round-trip trials of rider 1 (``RIDERS[1]``) with their
         ``three_mass_2d`` inputs: 4 noise-free strokes, and 8 strokes with the example
         noise (``EXAMPLE_NOISE``, seed 0). Used by ``test_identify_*.py``.
-    ``test_data``
-        The folder ``tests/data`` of small fixture files (made by
-        ``tests/data/make_fixtures.py``, the project's own data).
 
 Markers (registered in ``pyproject.toml``)
     ``slow``
@@ -32,10 +29,25 @@ from pathlib import Path
 import pytest
 
 TESTS = Path(__file__).resolve().parent
-#: The project's own small fixture files.
-TEST_DATA = TESTS / "data"
 #: Third-party sample files beside the project (absent in a fresh clone elsewhere, e.g. CI).
 SHARED_SAMPLES = TESTS.parents[1] / "shared" / "data" / "mocap_samples"
+
+
+# -------------------------------------------------------------------------- scheduling
+def _slow_files_first(items) -> None:
+    """Files with ``slow`` tests first, then the others by test count (most first).
+
+    With ``--dist loadfile --no-loadscope-reorder`` (pyproject.toml) xdist hands out the files in
+    this order, so the long files start early and the many short ones fill the end of both
+    workers (xdist's own reorder, by test count alone, leaves the few-test slow files to the
+    end). Within a file the collection order is kept.
+    """
+    files: dict[str, list] = {}
+    for item in items:
+        files.setdefault(item.nodeid.split("::", 1)[0], []).append(item)
+    slow = {f for f, its in files.items() if any(i.get_closest_marker("slow") for i in its)}
+    order = sorted(files, key=lambda f: (f not in slow, -len(files[f])))
+    items[:] = [item for f in order for item in files[f]]
 
 
 # ------------------------------------------------------------------ third-party samples
@@ -43,6 +55,7 @@ _MISSING_TWIN = pytest.StashKey[str]()
 
 
 def pytest_collection_modifyitems(config, items):
+    _slow_files_first(items)
     for item in items:
         mark = item.get_closest_marker("real_sample")
         if mark is None:
@@ -65,11 +78,6 @@ def pytest_runtest_setup(item):
     reason = item.stash.get(_MISSING_TWIN, None)
     if reason is not None:
         pytest.fail(reason, pytrace=False)
-
-
-@pytest.fixture(scope="session")
-def test_data() -> Path:
-    return TEST_DATA
 
 
 # ---------------------------------------------------------------------- virtual trials

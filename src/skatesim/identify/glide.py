@@ -893,6 +893,9 @@ def analyze_glide(trial: Trial, *, mass: float | None = None, beta: float = DEFA
                             "over a wider speed range separates k1 and mu better")
     truth = trial.metadata.get("truth")
     truth = dict(truth) if isinstance(truth, Mapping) else None
+    from ..errors import warn
+    for w in warnings:
+        warn(w)
     diagnostics = {"ode": {"success": ode.success, "message": ode.message, "nfev": ode.nfev,
                            "at_bound": list(ode.at_bound), "se_method": ode.se_method},
                    "speed": {"method": sp.method, "degrees": dict(sp.degrees),
