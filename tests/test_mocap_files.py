@@ -179,7 +179,7 @@ def test_convert_c3d_fixture_round_trips_through_read_trial(tmp_path):
     assert back.metadata["events"][0]["label"] == "LHS"
     assert back.metadata["analog"]["file"] == "q.analog.csv"
     assert back.metadata["analog"]["rate"] == 2000.0
-    ana = pd.read_csv(tmp_path / "new" / "q.analog.csv")
+    ana = pd.read_csv(tmp_path / "new" / "q.analog.csv", float_precision="round_trip")
     assert list(ana.columns) == list(analog.columns)
     np.testing.assert_array_equal(ana.to_numpy(), analog.to_numpy())
 
