@@ -50,17 +50,17 @@ def test_samples_folder_resolves_beside_the_project():
     assert SAMPLES == Path(__file__).resolve().parents[1].parent / "shared" / "data" / "mocap_samples"
 
 
-@pytest.mark.real_sample(*SAMPLE01,
-                         twin="test_walk_four_processor_formats_give_the_same_points_in_metres")
-def test_sample01_four_processor_formats_give_the_same_points_in_metres():
-    reads = [read_c3d(sample(n), fill_gaps=0.5) for n in SAMPLE01]
+# ------------------------------------- checks shared by a real-sample test and its twin
+def _check_four_processor_formats(paths, n_points, n_frames):
+    """The four processor formats (``paths``, reference first) give the same points in metres."""
+    reads = [read_c3d(p, fill_gaps=0.5) for p in paths]
     ref_trial, ref_analog, ref_info = reads[0]
     assert ref_info["point_units"] == "mm" and ref_info["point_rate"] == 50.0
-    assert ref_info["n_points"] == 26 and ref_info["n_frames"] == 450
+    assert ref_info["n_points"] == n_points and ref_info["n_frames"] == n_frames
     assert ref_trial.metadata["conversions"][0] == "position: mm -> m (x 0.001)"
     # metres: a foot marker is within a lab of a few metres, not thousands
     assert np.max(np.abs(ref_trial.to_pandas().drop(columns="time").to_numpy())) < 5.0
-    for (trial, analog, info), name in zip(reads[1:], SAMPLE01[1:]):
+    for (trial, analog, info), name in zip(reads[1:], [p.name for p in paths[1:]]):
         assert trial.columns == ref_trial.columns, name
         assert info["invalid_points"] == ref_info["invalid_points"], name
         for c in trial.columns:
@@ -69,63 +69,159 @@ def test_sample01_four_processor_formats_give_the_same_points_in_metres():
         assert [e["label"] for e in info["events"]] == ["RIC", "RHS", "RTO"]
 
 
-@pytest.mark.real_sample(*SAMPLE01, twin="test_walk_raw_points_agree_including_invalid_frames")
-def test_sample01_raw_points_agree_including_invalid_frames():
+def _check_raw_points_agree(paths, has_invalid=False):
+    """ezc3d's raw points (m) of ``paths`` agree, NaN (invalid) frames included;
+    ``has_invalid``: also require the first file to have invalid frames."""
     import ezc3d
 
-    pts = [ezc3d.c3d(str(sample(n)))["data"]["points"][:3] * 0.001 for n in SAMPLE01]
+    pts = [ezc3d.c3d(str(p))["data"]["points"][:3] * 0.001 for p in paths]
+    if has_invalid:
+        assert np.isnan(pts[0]).any()
     for p in pts[1:]:
         np.testing.assert_array_equal(np.isnan(p), np.isnan(pts[0]))
         np.testing.assert_allclose(p, pts[0], atol=1e-4, equal_nan=True)
 
 
+def _check_invalid_points(path, n_invalid, error_match):
+    """LFT1's ``n_invalid`` invalid frames are reported, the marker dropped, or refused."""
+    trial, _, info = read_c3d(path)
+    assert info["invalid_points"]["LFT1"] == n_invalid
+    assert "LFT1" in info["dropped_points"] and "lft1_x" not in trial
+    assert any("left out" in w for w in trial.metadata["warnings"])
+    with pytest.raises(TrialFormatError, match=error_match):
+        read_c3d(path, on_gaps="error")
+
+
+def _check_analog_scale_offset_and_gen_scale(path, n_channels, n_frames, nonzero=False):
+    """First analog sub-frame of the PC integer file ``path`` decoded by hand equals ezc3d's
+    value; ``nonzero``: also require every decoded value to be non-zero."""
+    import ezc3d
+
+    raw = path.read_bytes()
+    head = struct.unpack("<256H", raw[:512])
+    n_points, start = head[1], head[8]
+    off = (start - 1) * 512 + n_points * 4 * 2
+    words = np.frombuffer(raw[off:off + 2 * n_channels], "<i2").astype(float)
+    c = ezc3d.c3d(str(path))
+    a = c["parameters"]["ANALOG"]
+    expect = ((words - a["OFFSET"]["value"][:n_channels]) * a["SCALE"]["value"][:n_channels]
+              * a["GEN_SCALE"]["value"][0])
+    if nonzero:
+        assert np.all(expect != 0.0)
+    np.testing.assert_allclose(c["data"]["analogs"][0, :n_channels, 0], expect, rtol=1e-6)
+    # and read_c3d adds only the unit conversion (ntmm -> N m)
+    _, analog, info = read_c3d(path)
+    np.testing.assert_allclose(analog["fz1"].iloc[0], expect[2], rtol=1e-6)
+    np.testing.assert_allclose(analog["mx1"].iloc[0], expect[3] * 0.001, rtol=1e-6)
+    assert info["analog_units"][:6] == ["N", "N", "N", "N m", "N m", "N m"]
+    assert info["analog_rate"] == 200.0 and len(analog) == 4 * n_frames
+    np.testing.assert_allclose(np.diff(analog["time"].to_numpy()), 1 / 200.0)
+
+
+def _check_sgi_refused(path):
+    """An SGI/MIPS file is refused with a message naming it and the supported formats."""
+    with pytest.raises(TrialFormatError) as err:
+        read_c3d(path)
+    msg = str(err.value)
+    assert str(path) in msg and "SGI/MIPS" in msg and "not support" in msg
+    assert "PC (Intel) or DEC" in msg
+
+
+def _check_readable_format(path, ref_path, n_points):
+    """``path`` reads (mm, 50 Hz, ``n_points`` points) to the same points as ``ref_path``."""
+    trial, analog, info = read_c3d(path, fill_gaps=0.5)
+    assert (info["n_points"] == n_points and info["point_rate"] == 50.0
+            and info["point_units"] == "mm")
+    ref, _, _ = read_c3d(ref_path, fill_gaps=0.5)
+    assert trial.columns == ref.columns
+    for c in trial.columns:
+        np.testing.assert_allclose(trial[c], ref[c], atol=1e-3)
+
+
+def _check_points_analogs_rates_and_events(path, n_points, n_frames, n_analog, analog_shape,
+                                           labels, contexts=None):
+    """A Qualisys-style file: 200 Hz points, 2000 Hz analogs, first frame 704, events ``labels``
+    (and, if given, their ``contexts``) within the trial, file axes kept."""
+    trial, analog, info = read_c3d(path)
+    assert (info["n_points"] == n_points and info["point_rate"] == 200.0
+            and info["n_frames"] == n_frames)
+    assert info["analog_rate"] == 2000.0 and len(info["analog_labels"]) == n_analog
+    assert analog.shape == analog_shape and list(analog.columns[:2]) == ["time", "fp1_fx"]
+    assert info["first_frame"] == 704
+    np.testing.assert_allclose(trial.time[0], 704 / 200.0)
+    np.testing.assert_allclose(analog["time"].iloc[0], trial.time[0])
+    assert [e["label"] for e in info["events"]] == labels
+    if contexts is not None:
+        assert [e["context"] for e in info["events"]] == contexts
+    times = [e["time"] for e in info["events"]]
+    assert trial.time[0] <= min(times) and max(times) <= trial.time[-1]
+    assert "l_ias_x" in trial and trial.metadata["markers"]["L_IAS"] == "l_ias"
+    assert info["frame"].startswith("file axes, not converted")
+    assert "frame" not in trial.metadata  # the file's axes are not claimed to be the project frame
+
+
+def _check_force_platform_analog_channels(path):
+    trial, analog, info = read_c3d(path)
+    assert info["analog_rate"] == 1000.0 and info["point_rate"] == 250.0
+    assert analog.shape == (8, 17) and set(info["analog_units"]) == {"N"}
+    assert trial.n_samples == 2
+    assert np.all(np.isfinite(analog.to_numpy()))
+
+
+def _check_frame_conversion_and_mapping(path, missing_match):
+    ref, _, _ = read_c3d(path)
+    conv, _, info = read_c3d(path, frame="x=-y,y=x,z=z",
+                             mapping={"L_IAS": "l_asis", "r_ias": "r_asis"})
+    np.testing.assert_allclose(conv["l_asis_x"], -ref["l_ias_y"])
+    np.testing.assert_allclose(conv["l_asis_y"], ref["l_ias_x"])
+    assert "r_asis_z" in conv and conv.metadata["frame"] == "x forward, y left, z up"
+    assert any(c.startswith("frame:") for c in info["conversions"])
+    with pytest.raises(ParameterError, match="reflection"):
+        frame_matrix("x=y,y=x,z=z")
+    with pytest.raises(ParameterError, match="unknown frame"):
+        read_c3d(path, frame="sideways")
+    with pytest.raises(ParameterError, match=missing_match):
+        read_c3d(path, mapping={"RKNE": "r_knee"})
+
+
+def _check_mapping_file_through_read_c3d(path, tmp_path):
+    m = tmp_path / "lab.csv"
+    m.write_text("marker,landmark\n# pelvis\nL_IAS,l_asis\nR_IAS,r_asis\n")
+    trial, _, info = read_c3d(path, mapping=m)
+    assert info["landmarks"][0] == "l_asis" and "r_asis_x" in trial
+
+
+# ------------------------------------------------------ tests on the third-party samples
+@pytest.mark.real_sample(*SAMPLE01,
+                         twin="test_walk_four_processor_formats_give_the_same_points_in_metres")
+def test_sample01_four_processor_formats_give_the_same_points_in_metres():
+    _check_four_processor_formats([sample(n) for n in SAMPLE01], n_points=26, n_frames=450)
+
+
+@pytest.mark.real_sample(*SAMPLE01, twin="test_walk_raw_points_agree_including_invalid_frames")
+def test_sample01_raw_points_agree_including_invalid_frames():
+    _check_raw_points_agree([sample(n) for n in SAMPLE01])
+
+
 @pytest.mark.real_sample(SAMPLE01[0],
                          twin="test_walk_invalid_points_are_reported_and_dropped_or_refused")
 def test_invalid_points_are_reported_and_dropped_or_refused():
-    trial, _, info = read_c3d(sample(SAMPLE01[0]))
-    assert info["invalid_points"]["LFT1"] == 30
-    assert "LFT1" in info["dropped_points"] and "lft1_x" not in trial
-    assert any("left out" in w for w in trial.metadata["warnings"])
-    with pytest.raises(TrialFormatError, match=r"Sample01_Eb015pi\.c3d.*'LFT1'.*fill_gaps"):
-        read_c3d(sample(SAMPLE01[0]), on_gaps="error")
+    _check_invalid_points(sample(SAMPLE01[0]), 30, r"Sample01_Eb015pi\.c3d.*'LFT1'.*fill_gaps")
 
 
 @pytest.mark.real_sample("Sample01_Eb015pi.c3d",
                          twin="test_walk_ezc3d_applies_analog_scale_offset_and_gen_scale")
 def test_ezc3d_applies_analog_scale_offset_and_gen_scale():
     """First analog sub-frame of the PC integer file decoded by hand equals ezc3d's value."""
-    import ezc3d
-
-    path = sample("Sample01_Eb015pi.c3d")
-    raw = path.read_bytes()
-    head = struct.unpack("<256H", raw[:512])
-    n_points, start = head[1], head[8]
-    off = (start - 1) * 512 + n_points * 4 * 2
-    words = np.frombuffer(raw[off:off + 32], "<i2").astype(float)
-    c = ezc3d.c3d(str(path))
-    a = c["parameters"]["ANALOG"]
-    expect = ((words - a["OFFSET"]["value"][:16]) * a["SCALE"]["value"][:16]
-              * a["GEN_SCALE"]["value"][0])
-    np.testing.assert_allclose(c["data"]["analogs"][0, :16, 0], expect, rtol=1e-6)
-    # and read_c3d adds only the unit conversion (ntmm -> N m)
-    _, analog, info = read_c3d(path)
-    np.testing.assert_allclose(analog["fz1"].iloc[0], expect[2], rtol=1e-6)
-    np.testing.assert_allclose(analog["mx1"].iloc[0], expect[3] * 0.001, rtol=1e-6)
-    assert info["analog_units"][:6] == ["N", "N", "N", "N m", "N m", "N m"]
-    assert info["analog_rate"] == 200.0 and len(analog) == 4 * 450
-    np.testing.assert_allclose(np.diff(analog["time"].to_numpy()), 1 / 200.0)
+    _check_analog_scale_offset_and_gen_scale(sample("Sample01_Eb015pi.c3d"), n_channels=16,
+                                             n_frames=450)
 
 
 @pytest.mark.real_sample("Sample02_sgi_int.c3d", "Sample02_sgi_real.c3d",
                          twin="test_walk_sgi_files_are_refused_with_a_clear_message")
 @pytest.mark.parametrize("name", ["Sample02_sgi_int.c3d", "Sample02_sgi_real.c3d"])
 def test_sgi_files_are_refused_with_a_clear_message(name):
-    path = sample(name)
-    with pytest.raises(TrialFormatError) as err:
-        read_c3d(path)
-    msg = str(err.value)
-    assert str(path) in msg and "SGI/MIPS" in msg and "not support" in msg
-    assert "PC (Intel) or DEC" in msg
+    _check_sgi_refused(sample(name))
 
 
 @pytest.mark.real_sample("Sample02_dec_int.c3d", "Sample02_dec_real.c3d", "Sample02_pc_int.c3d",
@@ -133,195 +229,79 @@ def test_sgi_files_are_refused_with_a_clear_message(name):
 @pytest.mark.parametrize("name", ["Sample02_dec_int.c3d", "Sample02_dec_real.c3d",
                                   "Sample02_pc_int.c3d", "Sample02_pc_real.c3d"])
 def test_sample02_readable_formats(name):
-    trial, analog, info = read_c3d(sample(name), fill_gaps=0.5)
-    assert info["n_points"] == 36 and info["point_rate"] == 50.0 and info["point_units"] == "mm"
-    ref, _, _ = read_c3d(sample("Sample02_pc_real.c3d"), fill_gaps=0.5)
-    assert trial.columns == ref.columns
-    for c in trial.columns:
-        np.testing.assert_allclose(trial[c], ref[c], atol=1e-3)
+    _check_readable_format(sample(name), sample("Sample02_pc_real.c3d"), n_points=36)
 
 
 @pytest.mark.real_sample("ezc3d_Qualisys.c3d", twin="test_lab_points_analogs_rates_and_events")
 def test_qualisys_points_analogs_rates_and_events():
-    trial, analog, info = read_c3d(sample("ezc3d_Qualisys.c3d"))
-    assert info["n_points"] == 55 and info["point_rate"] == 200.0 and info["n_frames"] == 340
-    assert info["analog_rate"] == 2000.0 and len(info["analog_labels"]) == 69
-    assert analog.shape == (3400, 70) and list(analog.columns[:2]) == ["time", "fp1_fx"]
-    assert info["first_frame"] == 704
-    np.testing.assert_allclose(trial.time[0], 704 / 200.0)
-    np.testing.assert_allclose(analog["time"].iloc[0], trial.time[0])
-    assert [e["label"] for e in info["events"]] == ["LHS", "RTO", "RHS", "LTO", "LHS", "RTO", "RHS"]
-    times = [e["time"] for e in info["events"]]
-    assert trial.time[0] <= min(times) and max(times) <= trial.time[-1]
-    assert "l_ias_x" in trial and trial.metadata["markers"]["L_IAS"] == "l_ias"
-    assert info["frame"].startswith("file axes, not converted")
-    assert "frame" not in trial.metadata  # the file's axes are not claimed to be the project frame
+    _check_points_analogs_rates_and_events(
+        sample("ezc3d_Qualisys.c3d"), n_points=55, n_frames=340, n_analog=69,
+        analog_shape=(3400, 70),
+        labels=["LHS", "RTO", "RHS", "LTO", "LHS", "RTO", "RHS"])
 
 
 @pytest.mark.real_sample("ezc3d_FP_Type3.c3d", twin="test_forceplate_fixture_analog_channels")
 def test_force_platform_file_analog_channels():
-    trial, analog, info = read_c3d(sample("ezc3d_FP_Type3.c3d"))
-    assert info["analog_rate"] == 1000.0 and info["point_rate"] == 250.0
-    assert analog.shape == (8, 17) and set(info["analog_units"]) == {"N"}
-    assert trial.n_samples == 2
-    assert np.all(np.isfinite(analog.to_numpy()))
+    _check_force_platform_analog_channels(sample("ezc3d_FP_Type3.c3d"))
 
 
 @pytest.mark.real_sample("ezc3d_Qualisys.c3d", twin="test_lab_frame_conversion_and_mapping")
 def test_frame_conversion_and_mapping():
-    path = sample("ezc3d_Qualisys.c3d")
-    ref, _, _ = read_c3d(path)
-    conv, _, info = read_c3d(path, frame="x=-y,y=x,z=z",
-                             mapping={"L_IAS": "l_asis", "r_ias": "r_asis"})
-    np.testing.assert_allclose(conv["l_asis_x"], -ref["l_ias_y"])
-    np.testing.assert_allclose(conv["l_asis_y"], ref["l_ias_x"])
-    assert "r_asis_z" in conv and conv.metadata["frame"] == "x forward, y left, z up"
-    assert any(c.startswith("frame:") for c in info["conversions"])
-    with pytest.raises(ParameterError, match="reflection"):
-        frame_matrix("x=y,y=x,z=z")
-    with pytest.raises(ParameterError, match="unknown frame"):
-        read_c3d(path, frame="sideways")
-    with pytest.raises(ParameterError, match=r"ezc3d_Qualisys\.c3d.*'RKNE'.*does not have"):
-        read_c3d(path, mapping={"RKNE": "r_knee"})
+    _check_frame_conversion_and_mapping(sample("ezc3d_Qualisys.c3d"),
+                                        r"ezc3d_Qualisys\.c3d.*'RKNE'.*does not have")
 
 
 @pytest.mark.real_sample("ezc3d_Qualisys.c3d", twin="test_lab_mapping_file_through_read_c3d")
 def test_mapping_file_through_read_c3d(tmp_path):
-    m = tmp_path / "lab.csv"
-    m.write_text("marker,landmark\n# pelvis\nL_IAS,l_asis\nR_IAS,r_asis\n")
-    trial, _, info = read_c3d(sample("ezc3d_Qualisys.c3d"), mapping=m)
-    assert info["landmarks"][0] == "l_asis" and "r_asis_x" in trial
+    _check_mapping_file_through_read_c3d(sample("ezc3d_Qualisys.c3d"), tmp_path)
 
 
 # -------------------------------------------- twins on the fixture files (always run)
 def test_walk_four_processor_formats_give_the_same_points_in_metres():
-    reads = [read_c3d(fixture(n), fill_gaps=0.5) for n in WALK]
-    ref_trial, ref_analog, ref_info = reads[0]
-    assert ref_info["point_units"] == "mm" and ref_info["point_rate"] == 50.0
-    assert ref_info["n_points"] == 5 and ref_info["n_frames"] == 30
-    assert ref_trial.metadata["conversions"][0] == "position: mm -> m (x 0.001)"
-    # metres: a foot marker is within a lab of a few metres, not thousands
-    assert np.max(np.abs(ref_trial.to_pandas().drop(columns="time").to_numpy())) < 5.0
-    for (trial, analog, info), name in zip(reads[1:], WALK[1:]):
-        assert trial.columns == ref_trial.columns, name
-        assert info["invalid_points"] == ref_info["invalid_points"], name
-        for c in trial.columns:
-            np.testing.assert_allclose(trial[c], ref_trial[c], atol=1e-4, err_msg=f"{name} {c}")
-        np.testing.assert_allclose(analog.to_numpy(), ref_analog.to_numpy(), atol=1e-3, rtol=1e-5)
-        assert [e["label"] for e in info["events"]] == ["RIC", "RHS", "RTO"]
+    _check_four_processor_formats([fixture(n) for n in WALK], n_points=5, n_frames=30)
 
 
 def test_walk_raw_points_agree_including_invalid_frames():
-    import ezc3d
-
-    pts = [ezc3d.c3d(str(fixture(n)))["data"]["points"][:3] * 0.001 for n in WALK]
-    assert np.isnan(pts[0]).any()
-    for p in pts[1:]:
-        np.testing.assert_array_equal(np.isnan(p), np.isnan(pts[0]))
-        np.testing.assert_allclose(p, pts[0], atol=1e-4, equal_nan=True)
+    _check_raw_points_agree([fixture(n) for n in WALK], has_invalid=True)
 
 
 def test_walk_invalid_points_are_reported_and_dropped_or_refused():
-    trial, _, info = read_c3d(fixture(WALK[0]))
-    assert info["invalid_points"]["LFT1"] == 3
-    assert "LFT1" in info["dropped_points"] and "lft1_x" not in trial
-    assert any("left out" in w for w in trial.metadata["warnings"])
-    with pytest.raises(TrialFormatError, match=r"walk_pc_int\.c3d.*'LFT1'.*fill_gaps"):
-        read_c3d(fixture(WALK[0]), on_gaps="error")
+    _check_invalid_points(fixture(WALK[0]), 3, r"walk_pc_int\.c3d.*'LFT1'.*fill_gaps")
 
 
 def test_walk_ezc3d_applies_analog_scale_offset_and_gen_scale():
     """First analog sub-frame of the PC integer fixture decoded by hand equals ezc3d's value."""
-    import ezc3d
-
-    path = fixture("walk_pc_int.c3d")
-    raw = path.read_bytes()
-    head = struct.unpack("<256H", raw[:512])
-    n_points, start = head[1], head[8]
-    off = (start - 1) * 512 + n_points * 4 * 2
-    words = np.frombuffer(raw[off:off + 16], "<i2").astype(float)
-    c = ezc3d.c3d(str(path))
-    a = c["parameters"]["ANALOG"]
-    expect = ((words - a["OFFSET"]["value"][:8]) * a["SCALE"]["value"][:8]
-              * a["GEN_SCALE"]["value"][0])
-    assert np.all(expect != 0.0)
-    np.testing.assert_allclose(c["data"]["analogs"][0, :8, 0], expect, rtol=1e-6)
-    # and read_c3d adds only the unit conversion (ntmm -> N m)
-    _, analog, info = read_c3d(path)
-    np.testing.assert_allclose(analog["fz1"].iloc[0], expect[2], rtol=1e-6)
-    np.testing.assert_allclose(analog["mx1"].iloc[0], expect[3] * 0.001, rtol=1e-6)
-    assert info["analog_units"][:6] == ["N", "N", "N", "N m", "N m", "N m"]
-    assert info["analog_rate"] == 200.0 and len(analog) == 4 * 30
-    np.testing.assert_allclose(np.diff(analog["time"].to_numpy()), 1 / 200.0)
+    _check_analog_scale_offset_and_gen_scale(fixture("walk_pc_int.c3d"), n_channels=8,
+                                             n_frames=30, nonzero=True)
 
 
 @pytest.mark.parametrize("name", ["walk_sgi_int.c3d", "walk_sgi_real.c3d"])
 def test_walk_sgi_files_are_refused_with_a_clear_message(name):
-    path = fixture(name)
-    with pytest.raises(TrialFormatError) as err:
-        read_c3d(path)
-    msg = str(err.value)
-    assert str(path) in msg and "SGI/MIPS" in msg and "not support" in msg
-    assert "PC (Intel) or DEC" in msg
+    _check_sgi_refused(fixture(name))
 
 
 @pytest.mark.parametrize("name", WALK)
 def test_walk_readable_formats(name):
-    trial, analog, info = read_c3d(fixture(name), fill_gaps=0.5)
-    assert info["n_points"] == 5 and info["point_rate"] == 50.0 and info["point_units"] == "mm"
-    ref, _, _ = read_c3d(fixture("walk_pc_real.c3d"), fill_gaps=0.5)
-    assert trial.columns == ref.columns
-    for c in trial.columns:
-        np.testing.assert_allclose(trial[c], ref[c], atol=1e-3)
+    _check_readable_format(fixture(name), fixture("walk_pc_real.c3d"), n_points=5)
 
 
 def test_lab_points_analogs_rates_and_events():
-    trial, analog, info = read_c3d(fixture("lab_qualisys.c3d"))
-    assert info["n_points"] == 6 and info["point_rate"] == 200.0 and info["n_frames"] == 20
-    assert info["analog_rate"] == 2000.0 and len(info["analog_labels"]) == 8
-    assert analog.shape == (200, 9) and list(analog.columns[:2]) == ["time", "fp1_fx"]
-    assert info["first_frame"] == 704
-    np.testing.assert_allclose(trial.time[0], 704 / 200.0)
-    np.testing.assert_allclose(analog["time"].iloc[0], trial.time[0])
-    assert [e["label"] for e in info["events"]] == ["LHS", "RTO", "RHS", "LTO"]
-    assert [e["context"] for e in info["events"]] == ["Left", "Right", "Right", "Left"]
-    times = [e["time"] for e in info["events"]]
-    assert trial.time[0] <= min(times) and max(times) <= trial.time[-1]
-    assert "l_ias_x" in trial and trial.metadata["markers"]["L_IAS"] == "l_ias"
-    assert info["frame"].startswith("file axes, not converted")
-    assert "frame" not in trial.metadata  # the file's axes are not claimed to be the project frame
+    _check_points_analogs_rates_and_events(
+        fixture("lab_qualisys.c3d"), n_points=6, n_frames=20, n_analog=8, analog_shape=(200, 9),
+        labels=["LHS", "RTO", "RHS", "LTO"], contexts=["Left", "Right", "Right", "Left"])
 
 
 def test_forceplate_fixture_analog_channels():
-    trial, analog, info = read_c3d(fixture("forceplate.c3d"))
-    assert info["analog_rate"] == 1000.0 and info["point_rate"] == 250.0
-    assert analog.shape == (8, 17) and set(info["analog_units"]) == {"N"}
-    assert trial.n_samples == 2
-    assert np.all(np.isfinite(analog.to_numpy()))
+    _check_force_platform_analog_channels(fixture("forceplate.c3d"))
 
 
 def test_lab_frame_conversion_and_mapping():
-    path = fixture("lab_qualisys.c3d")
-    ref, _, _ = read_c3d(path)
-    conv, _, info = read_c3d(path, frame="x=-y,y=x,z=z",
-                             mapping={"L_IAS": "l_asis", "r_ias": "r_asis"})
-    np.testing.assert_allclose(conv["l_asis_x"], -ref["l_ias_y"])
-    np.testing.assert_allclose(conv["l_asis_y"], ref["l_ias_x"])
-    assert "r_asis_z" in conv and conv.metadata["frame"] == "x forward, y left, z up"
-    assert any(c.startswith("frame:") for c in info["conversions"])
-    with pytest.raises(ParameterError, match="reflection"):
-        frame_matrix("x=y,y=x,z=z")
-    with pytest.raises(ParameterError, match="unknown frame"):
-        read_c3d(path, frame="sideways")
-    with pytest.raises(ParameterError, match=r"lab_qualisys\.c3d.*'RKNE'.*does not have"):
-        read_c3d(path, mapping={"RKNE": "r_knee"})
+    _check_frame_conversion_and_mapping(fixture("lab_qualisys.c3d"),
+                                        r"lab_qualisys\.c3d.*'RKNE'.*does not have")
 
 
 def test_lab_mapping_file_through_read_c3d(tmp_path):
-    m = tmp_path / "lab.csv"
-    m.write_text("marker,landmark\n# pelvis\nL_IAS,l_asis\nR_IAS,r_asis\n")
-    trial, _, info = read_c3d(fixture("lab_qualisys.c3d"), mapping=m)
-    assert info["landmarks"][0] == "l_asis" and "r_asis_x" in trial
+    _check_mapping_file_through_read_c3d(fixture("lab_qualisys.c3d"), tmp_path)
 
 
 # ------------------------------------------------------------- synthetic errors

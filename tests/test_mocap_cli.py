@@ -13,31 +13,31 @@ SAMPLES = Path(__file__).resolve().parents[2] / "shared" / "data" / "mocap_sampl
 DATA = Path(__file__).resolve().parent / "data"
 
 
-@pytest.mark.real_sample("Sample01_Eb015pr.c3d", twin="test_info_and_convert_c3d_fixture")
-def test_info_and_convert_c3d(tmp_path, capsys):
-    assert main(["info", str(SAMPLES / "Sample01_Eb015pr.c3d")]) == 0
+def _check_info_and_convert_c3d(path, tmp_path, capsys, points, analogs):
+    """``skatesim info`` shows ``points`` and ``analogs``; ``convert`` writes a 50 Hz trial in
+    metres and its analog CSV."""
+    assert main(["info", str(path)]) == 0
     out = capsys.readouterr().out
-    assert "26 at 50 Hz" in out and "16 channels at 200 Hz" in out
-    assert main(["convert", str(SAMPLES / "Sample01_Eb015pr.c3d"), "--out", str(tmp_path / "s1.csv")]) == 0
+    assert points in out and analogs in out
+    assert main(["convert", str(path), "--out", str(tmp_path / "s1.csv")]) == 0
     tr = read_trial(tmp_path / "s1.csv")
     assert tr.sample_rate == pytest.approx(50.0)
-    # points in metres: the c3d.org walker's markers lie within a few metres of the origin
+    # points in metres: the walker's markers (c3d.org's, or the fixture's) lie within a few
+    # metres of the origin
     xyz = np.stack([tr[c] for c in tr.columns if c.endswith(("_x", "_y", "_z"))])
     assert 0.05 < np.max(np.abs(xyz)) < 10.0
     assert (tmp_path / "s1.analog.csv").exists()
+
+
+@pytest.mark.real_sample("Sample01_Eb015pr.c3d", twin="test_info_and_convert_c3d_fixture")
+def test_info_and_convert_c3d(tmp_path, capsys):
+    _check_info_and_convert_c3d(SAMPLES / "Sample01_Eb015pr.c3d", tmp_path, capsys,
+                                "26 at 50 Hz", "16 channels at 200 Hz")
 
 
 def test_info_and_convert_c3d_fixture(tmp_path, capsys):
-    assert main(["info", str(DATA / "walk_pc_real.c3d")]) == 0
-    out = capsys.readouterr().out
-    assert "5 at 50 Hz" in out and "8 channels at 200 Hz" in out
-    assert main(["convert", str(DATA / "walk_pc_real.c3d"), "--out", str(tmp_path / "s1.csv")]) == 0
-    tr = read_trial(tmp_path / "s1.csv")
-    assert tr.sample_rate == pytest.approx(50.0)
-    # points in metres: the walker's markers lie within a few metres of the origin
-    xyz = np.stack([tr[c] for c in tr.columns if c.endswith(("_x", "_y", "_z"))])
-    assert 0.05 < np.max(np.abs(xyz)) < 10.0
-    assert (tmp_path / "s1.analog.csv").exists()
+    _check_info_and_convert_c3d(DATA / "walk_pc_real.c3d", tmp_path, capsys,
+                                "5 at 50 Hz", "8 channels at 200 Hz")
 
 
 def test_unsupported_c3d_is_refused_without_output(tmp_path, capsys):

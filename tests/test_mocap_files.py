@@ -37,75 +37,110 @@ def needs_ezc3d():
     pytest.importorskip("ezc3d", reason="ezc3d is not installed (pip install 'ezc3d>=1.7,<1.8')")
 
 
+# ------------------------------------- checks shared by a real-sample test and its twin
+def _check_info_c3d_text(path, points, analogs, events, invalid):
+    """``format_info`` of a C3D file names it and shows the given point, analog, event and
+    invalid-point texts."""
+    needs_ezc3d()
+    info = file_info(path)
+    text = format_info(info)
+    assert f"{path.name} (C3D)" in text
+    assert points in text and "mm (converted to m)" in text
+    assert analogs in text and "FX1 [N]" in text
+    assert events in text and invalid in text
+
+
+def _check_info_trc(path, n_points, points):
+    """``file_info`` / ``format_info`` of a pyomeca-style TRC file (100 Hz, mm, ASISl first)."""
+    info = file_info(path)
+    assert info["format"] == "trc" and info["point_rate"] == 100.0
+    assert info["n_points"] == n_points and info["point_units"] == "mm"
+    assert info["point_labels"][0] == "ASISl" and info["landmarks"][0] == "asisl"
+    text = format_info(info)
+    assert points in text and "NumFrames is 652" in text
+
+
+def _check_read_mot_and_info(path, shape, times):
+    """``read_mot`` / ``file_info`` of a pyomeca-style .mot file; ``convert`` refuses it."""
+    table, header = read_mot(path)
+    assert list(table.columns[:3]) == ["time", "thorax_tilt", "thorax_list"]
+    assert table.shape == shape and header["inDegrees"] == "yes"
+    np.testing.assert_allclose(table["time"].iloc[[0, -1]], times)
+    assert table["thorax_tilt"].iloc[0] == pytest.approx(-27.90807185)
+    info = file_info(path)
+    assert info["format"] == "mot" and info["point_rate"] == pytest.approx(100.0)
+    assert info["coordinate_units"].startswith("deg")
+    assert "nRows is 250" in format_info(info)
+    with pytest.raises(TrialFormatError, match="not marker points"):
+        convert(path, "unused.csv")
+
+
+def _check_convert_c3d_round_trip(path, tmp_path, **read_csv_kwargs):
+    """``convert`` of a Qualisys-style C3D file reads back (read_trial) as read_c3d gives it;
+    ``read_csv_kwargs`` go to the pandas read of the analog CSV."""
+    needs_ezc3d()
+    out = tmp_path / "new" / "q.csv"
+    files = convert(path, out)
+    assert [f.name for f in files] == ["q.csv", "q.json", "q.analog.csv"]
+    assert sorted(p.name for p in out.parent.iterdir()) == ["q.analog.csv", "q.csv", "q.json"]
+    from skatesim.io.c3d import read_c3d
+
+    ref, analog, info = read_c3d(path)
+    back = read_trial(out)
+    assert back.columns == ref.columns
+    np.testing.assert_array_equal(back.time, ref.time)
+    for c in ref.columns:
+        np.testing.assert_array_equal(back[c], ref[c])
+    assert back.metadata["events"][0]["label"] == "LHS"
+    assert back.metadata["analog"]["file"] == "q.analog.csv"
+    assert back.metadata["analog"]["rate"] == 2000.0
+    ana = pd.read_csv(tmp_path / "new" / "q.analog.csv", **read_csv_kwargs)
+    assert list(ana.columns) == list(analog.columns)
+    np.testing.assert_array_equal(ana.to_numpy(), analog.to_numpy())
+
+
+def _check_convert_trc_with_mapping_file(path, tmp_path):
+    """``convert`` of a pyomeca-style TRC file with a JSON mapping file."""
+    m = tmp_path / "map.json"
+    m.write_text('{"ASISl": "l_asis", "ASISr": "r_asis"}')
+    files = convert(path, tmp_path / "m.csv", mapping=m)
+    assert [f.name for f in files] == ["m.csv", "m.json"]
+    back = read_trial(files[0])
+    assert back.columns[:6] == ["l_asis_x", "l_asis_y", "l_asis_z", "r_asis_x", "r_asis_y",
+                                "r_asis_z"]
+    assert abs(back["l_asis_x"][0] - 0.7337041) < 1e-9  # mm -> m, not rotated
+
+
+# ------------------------------------- real samples, each with its twin on tests/data
 @pytest.mark.real_sample("Sample01_Eb015pi.c3d", twin="test_info_c3d_text_of_the_fixture")
 def test_info_c3d_text():
-    needs_ezc3d()
-    info = file_info(sample("Sample01_Eb015pi.c3d"))
-    text = format_info(info)
-    assert "Sample01_Eb015pi.c3d (C3D)" in text
-    assert "26 at 50 Hz, 450 frames" in text and "mm (converted to m)" in text
-    assert "16 channels at 200 Hz (4 per frame)" in text and "FX1 [N]" in text
-    assert "events:    3: RIC 2.72 s" in text and "LFT1 (30)" in text
+    _check_info_c3d_text(sample("Sample01_Eb015pi.c3d"), "26 at 50 Hz, 450 frames",
+                         "16 channels at 200 Hz (4 per frame)", "events:    3: RIC 2.72 s",
+                         "LFT1 (30)")
 
 
 def test_info_c3d_text_of_the_fixture():
-    needs_ezc3d()
-    info = file_info(fixture("walk_pc_int.c3d"))
-    text = format_info(info)
-    assert "walk_pc_int.c3d (C3D)" in text
-    assert "5 at 50 Hz, 30 frames" in text and "mm (converted to m)" in text
-    assert "8 channels at 200 Hz (4 per frame)" in text and "FX1 [N]" in text
-    assert "events:    3: RIC 0.12 s" in text and "LFT1 (3)" in text
+    _check_info_c3d_text(fixture("walk_pc_int.c3d"), "5 at 50 Hz, 30 frames",
+                         "8 channels at 200 Hz (4 per frame)", "events:    3: RIC 0.12 s",
+                         "LFT1 (3)")
 
 
 @pytest.mark.real_sample("pyomeca_markers.trc", twin="test_info_trc_of_the_fixture")
 def test_info_trc():
-    info = file_info(sample("pyomeca_markers.trc"))
-    assert info["format"] == "trc" and info["point_rate"] == 100.0
-    assert info["n_points"] == 51 and info["point_units"] == "mm"
-    assert info["point_labels"][0] == "ASISl" and info["landmarks"][0] == "asisl"
-    text = format_info(info)
-    assert "51 at 100 Hz, 93 frames" in text and "NumFrames is 652" in text
+    _check_info_trc(sample("pyomeca_markers.trc"), 51, "51 at 100 Hz, 93 frames")
 
 
 def test_info_trc_of_the_fixture():
-    info = file_info(fixture("markers_comma.trc"))
-    assert info["format"] == "trc" and info["point_rate"] == 100.0
-    assert info["n_points"] == 6 and info["point_units"] == "mm"
-    assert info["point_labels"][0] == "ASISl" and info["landmarks"][0] == "asisl"
-    text = format_info(info)
-    assert "6 at 100 Hz, 12 frames" in text and "NumFrames is 652" in text
+    _check_info_trc(fixture("markers_comma.trc"), 6, "6 at 100 Hz, 12 frames")
 
 
 @pytest.mark.real_sample("pyomeca_inverse_kin.mot", twin="test_read_mot_and_info_of_the_fixture")
 def test_read_mot_and_info():
-    path = sample("pyomeca_inverse_kin.mot")
-    table, header = read_mot(path)
-    assert list(table.columns[:3]) == ["time", "thorax_tilt", "thorax_list"]
-    assert table.shape == (88, 26) and header["inDegrees"] == "yes"
-    np.testing.assert_allclose(table["time"].iloc[[0, -1]], [1.56, 2.43])
-    assert table["thorax_tilt"].iloc[0] == pytest.approx(-27.90807185)
-    info = file_info(path)
-    assert info["format"] == "mot" and info["point_rate"] == pytest.approx(100.0)
-    assert info["coordinate_units"].startswith("deg")
-    assert "nRows is 250" in format_info(info)
-    with pytest.raises(TrialFormatError, match="not marker points"):
-        convert(path, "unused.csv")
+    _check_read_mot_and_info(sample("pyomeca_inverse_kin.mot"), (88, 26), [1.56, 2.43])
 
 
 def test_read_mot_and_info_of_the_fixture():
-    path = fixture("inverse_kin.mot")
-    table, header = read_mot(path)
-    assert list(table.columns[:3]) == ["time", "thorax_tilt", "thorax_list"]
-    assert table.shape == (10, 8) and header["inDegrees"] == "yes"
-    np.testing.assert_allclose(table["time"].iloc[[0, -1]], [1.56, 1.65])
-    assert table["thorax_tilt"].iloc[0] == pytest.approx(-27.90807185)
-    info = file_info(path)
-    assert info["format"] == "mot" and info["point_rate"] == pytest.approx(100.0)
-    assert info["coordinate_units"].startswith("deg")
-    assert "nRows is 250" in format_info(info)
-    with pytest.raises(TrialFormatError, match="not marker points"):
-        convert(path, "unused.csv")
+    _check_read_mot_and_info(fixture("inverse_kin.mot"), (10, 8), [1.56, 1.65])
 
 
 def test_read_mot_tab_separated_and_errors(tmp_path):
@@ -137,74 +172,24 @@ def test_unsupported_suffix(tmp_path):
         file_info(p)
 
 
-@pytest.mark.real_sample("ezc3d_Qualisys.c3d", twin="test_convert_c3d_fixture_round_trips_through_read_trial")
+@pytest.mark.real_sample("ezc3d_Qualisys.c3d",
+                         twin="test_convert_c3d_fixture_round_trips_through_read_trial")
 def test_convert_c3d_round_trips_through_read_trial(tmp_path):
-    needs_ezc3d()
-    path = sample("ezc3d_Qualisys.c3d")
-    out = tmp_path / "new" / "q.csv"
-    files = convert(path, out)
-    assert [f.name for f in files] == ["q.csv", "q.json", "q.analog.csv"]
-    assert sorted(p.name for p in out.parent.iterdir()) == ["q.analog.csv", "q.csv", "q.json"]
-    from skatesim.io.c3d import read_c3d
-
-    ref, analog, info = read_c3d(path)
-    back = read_trial(out)
-    assert back.columns == ref.columns
-    np.testing.assert_array_equal(back.time, ref.time)
-    for c in ref.columns:
-        np.testing.assert_array_equal(back[c], ref[c])
-    assert back.metadata["events"][0]["label"] == "LHS"
-    assert back.metadata["analog"]["file"] == "q.analog.csv"
-    assert back.metadata["analog"]["rate"] == 2000.0
-    ana = pd.read_csv(tmp_path / "new" / "q.analog.csv")
-    assert list(ana.columns) == list(analog.columns)
-    np.testing.assert_array_equal(ana.to_numpy(), analog.to_numpy())
+    _check_convert_c3d_round_trip(sample("ezc3d_Qualisys.c3d"), tmp_path)
 
 
 def test_convert_c3d_fixture_round_trips_through_read_trial(tmp_path):
-    needs_ezc3d()
-    path = fixture("lab_qualisys.c3d")
-    out = tmp_path / "new" / "q.csv"
-    files = convert(path, out)
-    assert [f.name for f in files] == ["q.csv", "q.json", "q.analog.csv"]
-    assert sorted(p.name for p in out.parent.iterdir()) == ["q.analog.csv", "q.csv", "q.json"]
-    from skatesim.io.c3d import read_c3d
-
-    ref, analog, info = read_c3d(path)
-    back = read_trial(out)
-    assert back.columns == ref.columns
-    np.testing.assert_array_equal(back.time, ref.time)
-    for c in ref.columns:
-        np.testing.assert_array_equal(back[c], ref[c])
-    assert back.metadata["events"][0]["label"] == "LHS"
-    assert back.metadata["analog"]["file"] == "q.analog.csv"
-    assert back.metadata["analog"]["rate"] == 2000.0
-    ana = pd.read_csv(tmp_path / "new" / "q.analog.csv", float_precision="round_trip")
-    assert list(ana.columns) == list(analog.columns)
-    np.testing.assert_array_equal(ana.to_numpy(), analog.to_numpy())
+    _check_convert_c3d_round_trip(fixture("lab_qualisys.c3d"), tmp_path,
+                                  float_precision="round_trip")
 
 
 @pytest.mark.real_sample("pyomeca_markers.trc", twin="test_convert_trc_fixture_with_mapping_file")
 def test_convert_trc_with_mapping_file(tmp_path):
-    m = tmp_path / "map.json"
-    m.write_text('{"ASISl": "l_asis", "ASISr": "r_asis"}')
-    files = convert(sample("pyomeca_markers.trc"), tmp_path / "m.csv", mapping=m)
-    assert [f.name for f in files] == ["m.csv", "m.json"]
-    back = read_trial(files[0])
-    assert back.columns[:6] == ["l_asis_x", "l_asis_y", "l_asis_z", "r_asis_x", "r_asis_y",
-                                "r_asis_z"]
-    assert abs(back["l_asis_x"][0] - 0.7337041) < 1e-9  # mm -> m, not rotated
+    _check_convert_trc_with_mapping_file(sample("pyomeca_markers.trc"), tmp_path)
 
 
 def test_convert_trc_fixture_with_mapping_file(tmp_path):
-    m = tmp_path / "map.json"
-    m.write_text('{"ASISl": "l_asis", "ASISr": "r_asis"}')
-    files = convert(fixture("markers_comma.trc"), tmp_path / "m.csv", mapping=m)
-    assert [f.name for f in files] == ["m.csv", "m.json"]
-    back = read_trial(files[0])
-    assert back.columns[:6] == ["l_asis_x", "l_asis_y", "l_asis_z", "r_asis_x", "r_asis_y",
-                                "r_asis_z"]
-    assert abs(back["l_asis_x"][0] - 0.7337041) < 1e-9  # mm -> m, not rotated
+    _check_convert_trc_with_mapping_file(fixture("markers_comma.trc"), tmp_path)
 
 
 def test_convert_leaves_nothing_on_error(tmp_path, monkeypatch):

@@ -151,35 +151,28 @@ def test_num_frames_mismatch_is_a_warning(tmp_path):
     assert "NumFrames is 9" in tr.metadata["warnings"][0]
 
 
-@pytest.mark.real_sample("pyomeca_markers.trc", twin="test_comma_separated_fixture_file")
-def test_pyomeca_sample_file():
-    tr = read_trc(SAMPLE, frame="project")
-    assert tr.n_samples == 93
-    assert len(tr.columns) == 51 * 3
+def _check_pyomeca_style_file(path, n_samples, n_markers, last_time):
+    """A pyomeca-style TRC file (ASISl first, 100 Hz, NumFrames 652 in the header)."""
+    tr = read_trc(path, frame="project")
+    assert tr.n_samples == n_samples
+    assert len(tr.columns) == n_markers * 3
     assert tr.columns[:3] == ["asisl_x", "asisl_y", "asisl_z"]
     assert "clav_ant_x" in tr and "boite_gauche_ext_z" in tr
     assert tr.metadata["sample_rate"] == pytest.approx(100.0)
     # first row: ASISl 733.7041, 80.9832, 191.8668 mm
     np.testing.assert_allclose([tr["asisl_x"][0], tr["asisl_y"][0], tr["asisl_z"][0]],
                                [0.7337041, 0.0809832, 0.1918668])
-    assert tr.time[-1] == pytest.approx(0.92)
+    assert tr.time[-1] == pytest.approx(last_time)
     assert any("NumFrames is 652" in w for w in tr.metadata["warnings"])
-    paper = read_trc(SAMPLE)  # default: paper frame
+    paper = read_trc(path)  # default: paper frame
     np.testing.assert_allclose(paper["asisl_x"], tr["asisl_z"])
+
+
+@pytest.mark.real_sample("pyomeca_markers.trc", twin="test_comma_separated_fixture_file")
+def test_pyomeca_sample_file():
+    _check_pyomeca_style_file(SAMPLE, n_samples=93, n_markers=51, last_time=0.92)
 
 
 def test_comma_separated_fixture_file():
     """Comma-separated, trailing empty cells, blank line after the header, NumFrames too large."""
-    tr = read_trc(FIXTURE, frame="project")
-    assert tr.n_samples == 12
-    assert len(tr.columns) == 6 * 3
-    assert tr.columns[:3] == ["asisl_x", "asisl_y", "asisl_z"]
-    assert "clav_ant_x" in tr and "boite_gauche_ext_z" in tr
-    assert tr.metadata["sample_rate"] == pytest.approx(100.0)
-    # first row: ASISl 733.7041, 80.9832, 191.8668 mm
-    np.testing.assert_allclose([tr["asisl_x"][0], tr["asisl_y"][0], tr["asisl_z"][0]],
-                               [0.7337041, 0.0809832, 0.1918668])
-    assert tr.time[-1] == pytest.approx(0.11)
-    assert any("NumFrames is 652" in w for w in tr.metadata["warnings"])
-    paper = read_trc(FIXTURE)  # default: paper frame
-    np.testing.assert_allclose(paper["asisl_x"], tr["asisl_z"])
+    _check_pyomeca_style_file(FIXTURE, n_samples=12, n_markers=6, last_time=0.11)
