@@ -255,3 +255,24 @@ def test_cli_and_python_give_the_same_numbers(name, tmp_path):
     numeric = [c for c in table.columns if table[c].dtype.kind in "fi"]
     np.testing.assert_allclose(table[numeric].to_numpy(float), py.results[numeric].to_numpy(float),
                                rtol=1e-8, atol=1e-9)
+
+
+def test_sidecar_parameters_reach_every_model_with_their_source():
+    """The trial's ``parameters`` are one mechanism of skatesim.parameters.resolve, not a ski special
+    case: a speed-skating trial and the toy take them too, and --set still wins."""
+    base = skatesim.example("speed-skating-straight")
+    meta = {**base.metadata, "parameters": {"alpha": {"value": 0.7, "source": "lab estimate"}, "k1": 0.2,
+                                            "not_a_parameter": 1.0}}
+    trial = skatesim.Trial(base.time, base.signals, meta, name="with-parameters")
+    params, info = skatesim.get_model("three-mass-2d").resolve_params({"k1": 0.15}, trial.metadata)
+    assert (params.alpha, info["alpha"]["source"]) == (0.7, "lab estimate")
+    assert (params.k1, info["k1"]["source"]) == (0.15, "user (--set)")
+    assert info["mass"]["source"] == "trial metadata"
+    toy, _ = ModelBaseToy().resolve_params(None, {"mass": 70.0, "parameters": {"k1": 0.25}})
+    assert toy.k1 == 0.25
+    with pytest.raises(ValueError, match="no 'value'"):
+        skatesim.get_model("two-mass-3d").resolve_params(None, {"mass": 60, "parameters": {"eta": {"v": 1}}})
+
+
+class ModelBaseToy(skatesim.models.base.ModelBase):
+    name, Params = "toy-base", GlideParams

@@ -60,15 +60,12 @@ def analyze(trial, *, model="three-mass-2d", overrides: dict | None = None, fit=
     >>> a.metrics.loc["body_x", "RMSE"]                                     # doctest: +SKIP
     """
     from .errors import warn
-    from .models.base import split_options
+    from .models.base import ModelBase, split_options
 
     mod = get_model(model)
-    resolve = getattr(mod, "resolve_params", None)
-    if resolve is not None:
-        params, provenance = resolve(overrides, trial.metadata)
-    else:
-        from .parameters import resolve as resolve_fields
-        params, provenance = resolve_fields(mod.Params, None, mod.name, overrides, trial.metadata)
+    # A model of one's own need not subclass ModelBase: its parameter resolution is the default.
+    resolve = getattr(mod, "resolve_params", None) or ModelBase.resolve_params.__get__(mod)
+    params, provenance = resolve(overrides, trial.metadata)
     settings = {"limits": options.pop("limits", None)}
     if "harmonics" in options:
         raise ParameterError("the option is called n_harmonics (CHANGELOG.md: 'harmonics' was renamed)")

@@ -33,7 +33,10 @@ import numpy as np
 from .errors import ParameterError
 
 __all__ = ["param", "parameter_info", "fit_bounds", "validate_fields", "resolve", "positive_number",
-           "parameter_table"]
+           "parameter_table", "trial_parameters"]
+
+#: Top-level metadata keys that are also parameters (taken when the sidecar's ``parameters`` lacks them).
+_METADATA_PARAMETERS = ("mass", "height")
 
 #: Field metadata keys written by :func:`param`.
 _META = "skatesim"
@@ -106,6 +109,46 @@ def positive_number(name: str, value, unit: str, kind: str = "limit") -> float:
     return v
 
 
+def trial_parameters(metadata, info: dict) -> dict:
+    """``{name: (value, source)}`` from a trial's metadata: its ``parameters``, then ``mass`` / ``height``.
+
+    The sidecar's ``"parameters"`` holds ``{name: {"value": SI value, "source": ...}}`` (or plain
+    values); names the model does not have are skipped (a trial may carry the parameters of
+    several models). A top-level ``mass`` or ``height`` is used when ``parameters`` has none and
+    the model has that parameter.
+
+    Raises
+    ------
+    ParameterError
+        ``parameters`` is not an object, or an entry has no ``value``.
+
+    Examples
+    --------
+    >>> info = {"mass": {}, "mu": {}}
+    >>> trial_parameters({"mass": 80.0, "parameters": {"mu": {"value": 0.15, "source": "Table 2"}}}, info)
+    {'mu': (0.15, 'Table 2'), 'mass': (80.0, 'trial metadata')}
+    """
+    metadata = metadata or {}
+    raw = metadata.get("parameters") or {}
+    if not isinstance(raw, dict):
+        raise ParameterError("the trial's metadata 'parameters' must be an object "
+                             f"{{name: {{\"value\": ..., \"source\": ...}}}}, got {type(raw).__name__}")
+    out = {}
+    for name, entry in raw.items():
+        if name not in info:
+            continue
+        if isinstance(entry, dict):
+            if "value" not in entry:
+                raise ParameterError(f"the trial's parameter {name!r} has no 'value' (SI units)")
+            out[name] = (entry["value"], str(entry.get("source", "trial metadata")))
+        else:
+            out[name] = (entry, "trial metadata")
+    for name in _METADATA_PARAMETERS:
+        if name in info and name not in out and metadata.get(name) is not None:
+            out[name] = (metadata[name], "trial metadata")
+    return out
+
+
 def validate_fields(params, info_table: dict | None = None) -> None:
     """Coerce every field to float and check its physical range (raises ParameterError).
 
@@ -129,7 +172,10 @@ def validate_fields(params, info_table: dict | None = None) -> None:
 
 def resolve(cls, info_table: dict | None, model: str, overrides=None, metadata=None, case_values=None,
             case_source="case"):
-    """Parameters from overrides, then a case's values, then the trial's mass, then the defaults.
+    """Parameters from overrides, then a case's values, then the trial's metadata, then the defaults.
+
+    The trial's metadata gives the values in its ``parameters`` and its ``mass`` / ``height``
+    (:func:`trial_parameters`), each with its source.
 
     Parameters
     ----------
@@ -163,6 +209,7 @@ def resolve(cls, info_table: dict | None, model: str, overrides=None, metadata=N
         raise ParameterError(f"unknown parameter(s) {', '.join(unknown)} for model {model}; "
                              f"known: {', '.join(table)}")
     case_values = dict(case_values or {})
+    from_trial = trial_parameters(metadata, table)
     values, sources = {}, {}
     for name, meta in table.items():
         if name in overrides:
@@ -170,8 +217,8 @@ def resolve(cls, info_table: dict | None, model: str, overrides=None, metadata=N
         elif name in case_values:
             v = case_values[name]
             values[name], sources[name] = (v if isinstance(v, tuple) else (v, case_source))
-        elif name == "mass" and metadata and metadata.get("mass") is not None:
-            values[name], sources[name] = metadata["mass"], "trial metadata"
+        elif name in from_trial:
+            values[name], sources[name] = from_trial[name]
         elif meta["default"] is not None:
             values[name], sources[name] = meta["default"], meta["source"]
         else:

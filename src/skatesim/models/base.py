@@ -39,8 +39,8 @@ import pandas as pd
 
 from ..columns import with_units
 
-__all__ = ["Model", "ModelResult", "Comparison", "check_model", "REQUIRED_METHODS", "REQUIRED_ATTRIBUTES",
-           "split_options"]
+__all__ = ["Model", "ModelBase", "ModelResult", "Comparison", "check_model", "REQUIRED_METHODS",
+           "REQUIRED_ATTRIBUTES", "split_options"]
 
 REQUIRED_ATTRIBUTES = ("name", "Params", "references", "report")
 REQUIRED_METHODS = ("inputs_from", "initial_state", "simulate", "compare", "summarize")
@@ -65,6 +65,33 @@ class Model(Protocol):
 
     def summarize(self, trial, inputs, params, provenance: dict, result: "ModelResult",
                   comparison: "Comparison", settings: dict) -> dict: ...
+
+
+class ModelBase:
+    """What most models share; subclassing it is optional (the contract is :class:`Model`).
+
+    Gives the parameter resolution from ``Params``' field metadata and the trial's metadata
+    (:func:`skatesim.parameters.resolve`: ``--set``, then the sidecar's ``parameters``, ``mass``
+    and ``height``, then the defaults), an ``initial_state`` with nothing to fit, and a short repr.
+    """
+
+    name: str = ""
+    Params: type = None
+    references: tuple = ()
+    report: str = "generic"
+    description: str = ""
+
+    def __repr__(self) -> str:
+        return f"<skatesim model {self.name!r}: {self.description}>"
+
+    def resolve_params(self, overrides=None, metadata=None):
+        """``(params, provenance)`` from ``overrides``, the trial's metadata and the field defaults."""
+        from ..parameters import resolve
+        return resolve(self.Params, None, self.name, overrides, metadata)
+
+    def initial_state(self, inputs, params):
+        """Nothing to fit: the inputs' initial state comes from the data or the parameters."""
+        return inputs
 
 
 @dataclass(frozen=True, kw_only=True, eq=False, repr=False)

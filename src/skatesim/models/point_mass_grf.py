@@ -40,7 +40,7 @@ from ..grf import boxlsq, curves, ga, kinetics
 from ..grf.blade import FORCE_COLUMNS, blade_matrix
 from ..grf.drag import QuadraticDrag
 from ..parameters import param, parameter_info, resolve, validate_fields
-from .base import Comparison, ModelResult
+from .base import Comparison, ModelBase, ModelResult
 
 NAME = "point-mass-grf"
 
@@ -769,7 +769,7 @@ def _approach_summary(a: Approach, inputs: GrfInputs, params: PointMassParams) -
 
 
 # --------------------------------------------------------------------------- the model object
-class PointMassGrf:
+class PointMassGrf(ModelBase):
     """The ``point-mass-grf`` model object (:class:`skatesim.models.base.Model`; Zhu et al.).
 
     Examples
@@ -781,18 +781,11 @@ class PointMassGrf:
 
     name = NAME
     Params = PointMassParams
-    PARAMETER_INFO = PARAMETER_INFO
     references = ("zhu",)
     report = "markerless"
     description = "point mass at the body COM, skate forces from markerless kinematics (Zhu et al.)"
 
-    def __repr__(self) -> str:
-        return f"<skatesim model {self.name!r}: {self.description}>"
-
     # The contract -------------------------------------------------------
-    def resolve_params(self, overrides=None, metadata=None):
-        return resolve_params(overrides, metadata)
-
     def inputs_from(self, trial, *, params: PointMassParams | None = None, span: float = 0.3,
                     segments: str = "de-leva", ds_min: float = 1 / 15, ds_max: float = 1 / 5,
                     stroke_span: float = 0.2) -> GrfInputs:
@@ -801,10 +794,6 @@ class PointMassGrf:
             params, _ = resolve_params(None, trial.metadata)
         return inputs_from(trial, params, span=span, segments=segments, ds_min=ds_min, ds_max=ds_max,
                            stroke_span=stroke_span)
-
-    def initial_state(self, inputs: GrfInputs, params: PointMassParams) -> GrfInputs:
-        """The inputs unchanged: the initial position and velocity are the measured ones (eq. 16)."""
-        return inputs
 
     def simulate(self, inputs: GrfInputs, params: PointMassParams, *, optimize: bool = False,
                  ga: ga.GASettings = ga.GASettings(), workers: int = 1, drag=None,

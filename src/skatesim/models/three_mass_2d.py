@@ -32,7 +32,7 @@ from ..parameters import param, parameter_info, resolve, validate_fields
 from ..kinematics.leg_extension import RelativeJets, leg_extension, steer_from_velocity
 from ..signals.fourier import PiecewiseSeries, fit_piecewise, fit_polynomial_piecewise
 from . import three_mass_equations as eqs
-from .base import Comparison, ModelResult
+from .base import Comparison, ModelBase, ModelResult
 
 NAME = "three-mass-2d"
 
@@ -812,7 +812,7 @@ def metrics_frame(errors: dict) -> pd.DataFrame:
     return df
 
 
-class SpeedSkatingModel:
+class SpeedSkatingModel(ModelBase):
     """The ``three-mass-2d`` model object (:class:`skatesim.models.base.Model`).
 
     ``two-mass-3d`` is the same class with its own parameter type and steps.
@@ -828,13 +828,7 @@ class SpeedSkatingModel:
         import sys
         self._m = module or sys.modules[__name__]
 
-    def __repr__(self) -> str:
-        return f"<skatesim model {self.name!r}: {self.description}>"
-
     # The contract -------------------------------------------------------
-    def resolve_params(self, overrides=None, metadata=None):
-        return resolve(self.Params, None, self.name, overrides, metadata)
-
     def inputs_from(self, trial, *, switching: str = "auto", n_harmonics="auto", margin: float = 0.25,
                     period="pair"):
         return self._m.inputs_from(trial, switching=switching, n_harmonics=n_harmonics, margin=margin,

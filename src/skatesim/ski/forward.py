@@ -85,7 +85,7 @@ import numpy as np
 import pandas as pd
 
 from ..errors import ParameterError
-from ..models.base import Comparison, ModelResult
+from ..models.base import Comparison, ModelBase, ModelResult
 from ..mechanics import (
     PointForce, PointOnLine, PointOnSurface, PrescribedAngles, PrescribedDistance, Prismatic, RigidBody,
     Spherical, System, baumgarte_gains, simulate as mech_simulate,
@@ -970,32 +970,19 @@ def compare_travel_velocity(result: ForwardResult, inputs: ForwardInputs) -> Com
                       details={"travel_velocity": row})
 
 
-class SkiLegForward:
+class SkiLegForward(ModelBase):
     """The ``ski-leg-forward`` model object (:class:`skatesim.models.base.Model`)."""
 
     name = NAME
     Params = ForwardParams
-    PARAMETER_INFO = PARAMETER_INFO
     references = ("bruzzo2013",)
     report = "ski"
     description = "skier's centre of mass over many strides from one prescribed stride (Bruzzo et al. 2013)"
     #: Trial signals the model needs.
     required = TRIAL_COLUMNS
 
-    def __repr__(self) -> str:
-        return f"<skatesim model {self.name!r}: {self.description}>"
-
-    def resolve_params(self, overrides=None, metadata=None):
-        """Overrides, then the trial's ``parameters`` (with their sources), its mass, then the defaults."""
-        from .trials import trial_parameters
-        return resolve_params(overrides, trial_parameters(metadata, PARAMETER_INFO), metadata)
-
     def inputs_from(self, trial, *, n_harmonics: int = 3, side: str | None = None) -> ForwardInputs:
         return inputs_from(trial, n_harmonics=n_harmonics, side=side)
-
-    def initial_state(self, inputs, params):
-        """Nothing to fit: the run starts at ``initial_speed`` (Table 2: from rest)."""
-        return inputs
 
     def simulate(self, inputs, params, *, h: float = 5e-3, first_side: str | None = None, output_every: int = 2,
                  last_strides: int = 10) -> ForwardResult:

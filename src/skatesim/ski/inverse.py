@@ -85,11 +85,11 @@ from ..mechanics import (
     System, baumgarte_gains, simulate as mech_simulate,
 )
 from ..mechanics.rotations import rotation_matrix
-from ..models.base import Comparison, ModelResult
+from ..models.base import Comparison, ModelBase, ModelResult
 from ..parameters import param, parameter_info, resolve, validate_fields
 from . import anthropometry as anth
 from .fitting import fit_signal
-from .trials import check_angles, pushing_side, record_times, trial_parameters
+from .trials import check_angles, pushing_side, record_times
 from .forces import CoupledSnowFriction, QuadraticDrag
 from .joints import RelativeAngle
 from .timefunctions import Linear, Slot
@@ -234,9 +234,10 @@ def resolve_params(overrides=None, case_values=None, metadata=None):
     overrides : dict, optional
         ``{name: value}`` (``--set``), SI; unknown names raise.
     case_values : dict, optional
-        ``{name: (value, source)}``, e.g. :func:`skatesim.ski.trials.trial_parameters` of a trial's metadata.
+        ``{name: (value, source)}`` of a paper case (:data:`skatesim.ski.cases.CASES`).
     metadata : dict, optional
-        Trial metadata (its ``mass``).
+        Trial metadata: its ``parameters``, ``mass`` and ``height``
+        (:func:`skatesim.parameters.trial_parameters`).
 
     Returns
     -------
@@ -861,12 +862,11 @@ def compare_forces(result: InverseResult, inputs: InverseInputs) -> Comparison:
                                "resultant": inputs.notes.get("measured_resultant")})
 
 
-class SkiLegInverse:
+class SkiLegInverse(ModelBase):
     """The ``ski-leg-inverse`` model object (:class:`skatesim.models.base.Model`)."""
 
     name = NAME
     Params = InverseParams
-    PARAMETER_INFO = PARAMETER_INFO
     references = ("bruzzo_se",)
     report = "ski"
     description = ("force of a skier's leg on the ski from its prescribed segment angles "
@@ -874,19 +874,8 @@ class SkiLegInverse:
     #: Trial signals the model needs.
     required = TRIAL_COLUMNS
 
-    def __repr__(self) -> str:
-        return f"<skatesim model {self.name!r}: {self.description}>"
-
-    def resolve_params(self, overrides=None, metadata=None):
-        """Overrides, then the trial's ``parameters`` (with their sources), its mass, then the defaults."""
-        return resolve_params(overrides, trial_parameters(metadata, PARAMETER_INFO), metadata)
-
     def inputs_from(self, trial, *, n_harmonics: int = 3, side: str | None = None) -> InverseInputs:
         return inputs_from(trial, n_harmonics=n_harmonics, side=side)
-
-    def initial_state(self, inputs, params):
-        """Nothing to fit: the glide speed at the start is the parameter ``initial_speed``."""
-        return inputs
 
     def simulate(self, inputs, params, *, h: float = 2.5e-3, output_every: int = 1) -> InverseResult:
         return simulate(inputs, params, h=h, output_every=output_every)

@@ -1,7 +1,5 @@
 """What the two ski models share when they read a :class:`~skatesim.trial.Trial`.
 
-* :func:`trial_parameters` - a model's parameter values (with sources) from
-  the trial's sidecar ``"parameters"``;
 * :func:`record_times` - the time from the start of the record (the ski
   models' inputs and constraints use ``t = 0`` at the start of the push);
 * :func:`check_angles` - angle columns must be radians (the native reader
@@ -17,41 +15,7 @@ import numpy as np
 
 from ..errors import ParameterError, UnitsError
 
-__all__ = ["trial_parameters", "record_times", "check_angles", "pushing_side"]
-
-
-def trial_parameters(metadata, info: dict) -> dict:
-    """``{name: (value, source)}`` from a trial's metadata: its ``parameters`` (and ``height``).
-
-    The sidecar's ``"parameters"`` holds ``{name: {"value": SI value, "source": ...}}``
-    (or plain values); names the model does not have are skipped (a trial may
-    carry the parameters of several models). A ``height`` in the metadata is
-    used when ``parameters`` has none and the model has a height; the ``mass``
-    is taken by :func:`skatesim.parameters.resolve` itself.
-
-    Raises
-    ------
-    ParameterError
-        ``parameters`` is not an object, or an entry has no ``value``.
-    """
-    metadata = metadata or {}
-    raw = metadata.get("parameters") or {}
-    if not isinstance(raw, dict):
-        raise ParameterError("the trial's metadata 'parameters' must be an object "
-                             f"{{name: {{\"value\": ..., \"source\": ...}}}}, got {type(raw).__name__}")
-    out = {}
-    for name, entry in raw.items():
-        if name not in info:
-            continue
-        if isinstance(entry, dict):
-            if "value" not in entry:
-                raise ParameterError(f"the trial's parameter {name!r} has no 'value' (SI units)")
-            out[name] = (entry["value"], str(entry.get("source", "trial metadata")))
-        else:
-            out[name] = (entry, "trial metadata")
-    if "height" in info and "height" not in out and metadata.get("height") is not None:
-        out["height"] = (metadata["height"], "trial metadata")
-    return out
+__all__ = ["record_times", "check_angles", "pushing_side"]
 
 
 def record_times(trial) -> tuple[float, np.ndarray, float]:
