@@ -15,7 +15,7 @@ PKG = Path(__file__).resolve().parents[1] / "src" / "skatesim"
 #: ``presentation`` (report/) reads typed results and is imported only by the workflows and the CLI.
 LAYERS = [
     ("cli", {"cli"}),
-    ("workflows", {"analysis", "markerless", "identify", "optimal", "virtual"}),
+    ("workflows", {"analysis", "identify", "optimal", "virtual"}),
     ("presentation", {"report"}),
     ("models", {"models", "ski", "comparison", "physiology"}),
     ("processing", {"kinematics", "signals", "mechanics", "grf", "metrics", "io", "columns"}),

@@ -19,9 +19,9 @@ import skatesim
 from skatesim.models.base import Comparison, ModelResult, check_model
 from skatesim.parameters import param, validate_fields
 
-EXAMPLE_OF = {"three-mass-2d": "speed-skating-straight", "two-mass-3d": "speed-skating-3d",
-              "point-mass-grf": "speed-skating-markerless", "ski-leg-inverse": "ski-skating-bruzzo2016",
-              "ski-leg-forward": "ski-skating-bruzzo2013"}
+#: Each registered model's bundled example (its ``example`` attribute): a new model is checked here
+#: as soon as it is registered with one.
+EXAMPLE_OF = {name: skatesim.MODELS[name].example for name in skatesim.MODELS}
 
 
 # --------------------------------------------------------------------------- the toy model
@@ -123,7 +123,7 @@ def _model_and_trial(name):
 def test_registry_holds_the_five_models():
     assert list(skatesim.MODELS) == ["three-mass-2d", "two-mass-3d", "point-mass-grf", "ski-leg-inverse",
                                      "ski-leg-forward"]
-    assert set(EXAMPLE_OF) == set(skatesim.MODELS)
+    assert all(ex in skatesim.EXAMPLES for ex in EXAMPLE_OF.values())
 
 
 @pytest.mark.parametrize("name", [*EXAMPLE_OF, "toy-glide"])

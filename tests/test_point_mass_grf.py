@@ -12,7 +12,6 @@ from skatesim.grf.blade import FORCE_COLUMNS
 from skatesim.grf.drag import QuadraticDrag
 from skatesim.grf.ga import GASettings
 from skatesim.io.native import read_trial
-from skatesim.markerless import analyze_markerless
 from skatesim.models import point_mass_grf as pm
 from skatesim.models.base import check_model
 from skatesim.trial import Trial
@@ -306,10 +305,6 @@ def test_analyze_equals_the_model_steps_by_hand(example, optimize):
     if optimize:
         assert a.comparison.objective == pytest.approx(fitness(result.approach.params.reshape(1, -1))[0], rel=1e-10)
         assert a.summary["diagnostics"]["genetic_algorithm"]["generations"] == 4
-    # the former entry point gives the same analysis
-    old = analyze_markerless(example, **opts)
-    np.testing.assert_array_equal(old.results.to_numpy(), a.results.to_numpy())
-    assert old.summary["approaches"][final]["J"] == a.summary["approaches"][final]["J"]
 
 
 def test_result_and_tables_have_a_unit_for_every_column(example):

@@ -8,7 +8,7 @@ import time
 import numpy as np
 
 from skatesim.grf.ga import GASettings
-from skatesim.markerless import analyze_markerless
+import skatesim
 from skatesim.virtual.markerless import MarkerlessPattern, make_markerless_trial
 
 CASES = [  # (mass kg, height m, speed m/s, keypoint noise m, seed)
@@ -24,7 +24,7 @@ for mass, height, speed, noise, seed in CASES:
     trial, truth = make_markerless_trial(mass=mass, height=height, pattern=MarkerlessPattern(speed=speed),
                                          noise=noise, seed=seed, name=f"v{seed}")
     t0 = time.perf_counter()
-    a = analyze_markerless(trial, optimize=True, ga=GASettings(seed=0), workers=2)
+    a = skatesim.analyze(trial, model="point-mass-grf", optimize=True, ga=GASettings(seed=0), workers=2)
     wall = time.perf_counter() - t0
     s = a.summary
     uo, o = s["approaches"]["unoptimized"], s["approaches"]["optimized"]

@@ -18,7 +18,6 @@ from . import __version__
 from .comparison import error_measures, table1
 from .io.atomic import atomic_output_dir
 from .io.jsonsafe import dumps, to_jsonable
-from .errors import ParameterError
 from .models import get_model
 from .references import REFERENCES
 from .results import Analysis
@@ -67,8 +66,6 @@ def analyze(trial, *, model="three-mass-2d", overrides: dict | None = None, fit=
     resolve = getattr(mod, "resolve_params", None) or ModelBase.resolve_params.__get__(mod)
     params, provenance = resolve(overrides, trial.metadata)
     settings = {"limits": options.pop("limits", None)}
-    if "harmonics" in options:
-        raise ParameterError("the option is called n_harmonics (CHANGELOG.md: 'harmonics' was renamed)")
     steps = split_options(mod, options)
     settings.update({k: v for step in steps.values() for k, v in step.items()})
     in_opts = dict(steps["inputs_from"])

@@ -18,14 +18,8 @@ from pathlib import Path
 
 from . import __version__
 from .errors import ParameterError, SkatesimError
+from .models import MODELS  # names only: the registry loads a model on first use
 
-#: The registered model names (for the help text; the registry itself loads models lazily).
-_MODEL_NAMES = ("three-mass-2d", "two-mass-3d", "point-mass-grf", "ski-leg-inverse", "ski-leg-forward")
-
-#: The bundled example each model runs on when no trial is given.
-_DEFAULT_EXAMPLES = {"three-mass-2d": "speed-skating-straight", "two-mass-3d": "speed-skating-3d",
-                     "point-mass-grf": "speed-skating-markerless", "ski-leg-inverse": "ski-skating-bruzzo2016",
-                     "ski-leg-forward": "ski-skating-bruzzo2013"}
 
 
 def _parse_set(items) -> dict:
@@ -67,7 +61,7 @@ def build_parser() -> argparse.ArgumentParser:
     a.add_argument("--example", action="append", metavar="NAME",
                    help="analyse a bundled example by name (see 'skatesim examples'); may be repeated")
     a.add_argument("--model", default=None,
-                   help="model name: " + ", ".join(_MODEL_NAMES) + " (default: the model the trial's sidecar names, "
+                   help="model name: " + ", ".join(MODELS) + " (default: the model the trial's sidecar names, "
                         "else three-mass-2d); several separated by commas are run on the same trial and compared, "
                         "e.g. --model three-mass-2d,two-mass-3d")
     a.add_argument("--set", action="append", metavar="NAME=VALUE", dest="set_",
@@ -314,7 +308,7 @@ def _cmd_analyze(args) -> int:
     if args.substeps is not None and args.substeps < 1:
         raise ParameterError(f"--substeps must be at least 1, got {args.substeps}")
     first = (args.model or "").split(",")[0].strip()
-    paths = _trial_paths(args, default=_DEFAULT_EXAMPLES.get(first))
+    paths = _trial_paths(args, default=getattr(get_model(first), "example", None) if first else None)
     overrides = _parse_set(args.set_)
     limits = _limits(args)
     # Read and check every trial first, so a bad file stops the run before any output.
@@ -453,7 +447,8 @@ def _cmd_optimize(args) -> int:
     if not 0 <= args.near_optimal < 0.5:
         raise ParameterError(f"--near-optimal is a speed fraction between 0 and 0.5, got {args.near_optimal:g}")
     limits = {k.replace("-", "_"): v for k, v in _parse_set(args.limit).items()}
-    path = _trial_paths(args, default="speed-skating-3d" if args.model == "two-mass-3d" else None)[0]
+    from .models import get_model
+    path = _trial_paths(args, default=get_model(args.model).example)[0]
     trial = read_trial(path, fill_gaps=args.fill_gaps)
     settings = OptimalSettings(near_optimal=args.near_optimal)
     if args.target_speed is not None:

@@ -7,7 +7,7 @@ A model is an object (usually a module-level instance of a small class) with
   :func:`skatesim.parameters.param` (unit, range, fit bounds, source);
 * ``references`` - author-year keys of :mod:`skatesim.references`;
 * ``report`` - which report :mod:`skatesim.report` draws (``"generic"`` for a
-  model of your own);
+  model of your own); optional ``example``, the bundled trial it runs on by default;
 * ``inputs_from(trial, **options) -> inputs`` - all pre-processing, once per
   trial (``trial.require`` first, so missing signals are named);
 * ``initial_state(inputs, params, **options) -> inputs`` - the inputs with
@@ -80,6 +80,8 @@ class ModelBase:
     references: tuple = ()
     report: str = "generic"
     description: str = ""
+    #: The bundled example trial the model runs on when no trial is given (None: none).
+    example: str | None = None
 
     def __repr__(self) -> str:
         return f"<skatesim model {self.name!r}: {self.description}>"

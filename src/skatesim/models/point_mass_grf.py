@@ -783,6 +783,7 @@ class PointMassGrf(ModelBase):
     Params = PointMassParams
     references = ("zhu",)
     report = "markerless"
+    example = "speed-skating-markerless"
     description = "point mass at the body COM, skate forces from markerless kinematics (Zhu et al.)"
 
     # The contract -------------------------------------------------------

@@ -822,6 +822,7 @@ class SpeedSkatingModel(ModelBase):
     Params = ThreeMassParams
     references = ("schwab",)
     report = "speed-skating"
+    example = "speed-skating-straight"
     description = "2D three-point-mass speed skater driven by leg extension (Schwab, Fintelman & den Braver)"
 
     def __init__(self, module=None):

@@ -207,6 +207,7 @@ class TwoMass3D(tm.SpeedSkatingModel):
     name = NAME
     Params = TwoMassParams
     references = ("vanderkruk", "schwab")
+    example = "speed-skating-3d"
     description = "3D two-mass speed skater driven by leg extension (van der Kruk et al.)"
 
 

@@ -977,6 +977,7 @@ class SkiLegForward(ModelBase):
     Params = ForwardParams
     references = ("bruzzo2013",)
     report = "ski"
+    example = "ski-skating-bruzzo2013"
     description = "skier's centre of mass over many strides from one prescribed stride (Bruzzo et al. 2013)"
     #: Trial signals the model needs.
     required = TRIAL_COLUMNS

@@ -869,6 +869,7 @@ class SkiLegInverse(ModelBase):
     Params = InverseParams
     references = ("bruzzo_se",)
     report = "ski"
+    example = "ski-skating-bruzzo2016"
     description = ("force of a skier's leg on the ski from its prescribed segment angles "
                    "(Bruzzo et al., Sports Engineering)")
     #: Trial signals the model needs.
