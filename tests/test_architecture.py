@@ -19,7 +19,7 @@ LAYERS = [
     ("presentation", {"report"}),
     ("models", {"models", "ski", "comparison", "physiology"}),
     ("processing", {"kinematics", "signals", "mechanics", "grf", "metrics", "io", "columns"}),
-    ("base", {"trial", "errors", "parameters", "references", "progress", "results", "__init__"}),
+    ("base", {"trial", "gaps", "errors", "parameters", "references", "progress", "results", "__init__"}),
 ]
 
 

@@ -124,16 +124,43 @@ def test_missing_columns_named_and_nothing_written(tmp_path, capsys, example_fra
     assert not out.exists()
 
 
-def test_nan_reported_and_filled_on_request(tmp_path, capsys, example_frame):
+def test_gap_refused_naming_signal_and_time_then_filled_or_windowed(tmp_path, capsys, example_frame):
     df, meta = example_frame
     df = df.copy()
     df.loc[100:102, "skate_l_x"] = np.nan
+    t_gap = float(df.loc[100, "time"])
     csv = _write(tmp_path, df, _meta(meta))
     out = tmp_path / "out"
-    _fails(capsys, ["analyze", str(csv), "--out", str(out)], "skate_l_x", "102")
+    err = _fails(capsys, ["analyze", str(csv), "--out", str(out)], "skate_l_x", "--fill-gaps", "--window auto")
+    assert f"{t_gap:9.4f}" in err  # the gap's time range, not only its existence
     assert not out.exists()
     assert main(["analyze", str(csv), "--fill-gaps", "0.05", "--out", str(out), "--no-report"]) == 0
-    assert (out / "results.csv").exists()
+    summary = json.loads((out / "summary.json").read_text())
+    (filled,) = summary["gaps"]["filled"]
+    assert filled["signal"] == "skate_l_x" and filled["samples"] == 3 and filled["method"] == "linear"
+    res = pd.read_csv(out / "results.csv")
+    assert res["time"].iloc[0] == pytest.approx(df["time"].iloc[0])
+    # --window auto: the longest valid stretch is after the gap (more samples there than before it).
+    out2 = tmp_path / "out2"
+    assert main(["analyze", str(csv), "--window", "auto", "--out", str(out2), "--no-report"]) == 0
+    summary = json.loads((out2 / "summary.json").read_text())
+    assert summary["window"]["t_start"] == pytest.approx(float(df.loc[103, "time"]))
+    assert summary["window"]["t_end"] == pytest.approx(float(df["time"].iloc[-1]))
+    assert summary["gaps"]["remaining_in_window"] == []
+    assert any("--window auto" in w for w in summary["warnings"])
+
+
+def test_spare_signal_with_gaps_does_not_stop_the_model(tmp_path, capsys, example_frame):
+    df, meta = example_frame
+    df = df.copy()
+    df["marker_extra_x"] = df["body_x"]
+    df.loc[10:40, "marker_extra_x"] = np.nan
+    csv = _write(tmp_path, df, _meta(meta))
+    out = tmp_path / "out"
+    assert main(["analyze", str(csv), "--out", str(out), "--no-report"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert [g["signal"] for g in summary["gaps"]["recorded"]] == ["marker_extra_x"]
+    assert "window" not in summary
 
 
 def test_non_increasing_time(tmp_path, capsys, example_frame):

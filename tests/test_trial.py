@@ -4,7 +4,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from skatesim.errors import MissingSignalError, TrialFormatError, TrialTooShortError
+from skatesim.errors import GapError, MissingSignalError, TrialFormatError, TrialTooShortError
 from skatesim.trial import Trial
 
 
@@ -98,7 +98,7 @@ def test_bad_signals():
     with pytest.raises(TrialFormatError) as e:
         Trial(t, {"body_x": x}, name="gappy")
     msg = str(e.value)
-    assert "'body_x'" in msg and "2 non-finite" in msg and "3 (t=0.3 s)" in msg and "gappy" in msg
+    assert "'body_x'" in msg and "1 infinite" in msg and "7 (t=0.7 s)" in msg and "gappy" in msg
     with pytest.raises(TrialFormatError, match="reserved"):
         Trial(t, {"time": t})
 
@@ -130,3 +130,36 @@ def test_pandas_round_trip():
         np.testing.assert_array_equal(back[c], tr[c])
     with pytest.raises(TrialFormatError, match="no 'time' column"):
         Trial.from_pandas(pd.DataFrame({"t": [0.0, 1.0], "body_x": [0.0, 1.0]}))
+
+
+def test_gaps_are_kept_tabulated_and_refused_only_where_required():
+    t = np.arange(10) * 0.1
+    x = np.arange(10.0)
+    x[[0, 4, 5]] = np.nan
+    tr = Trial(t, {"body_x": x, "body_y": np.ones(10)}, name="gappy")
+    assert tr.has_gaps and np.isnan(tr["body_x"][4])
+    rows = tr.gaps()
+    assert [(r["signal"], r["where"], r["samples"]) for r in rows] == [("body_x", "start", 1),
+                                                                        ("body_x", "interior", 2)]
+    # The interior gap is bridged from the valid sample at 0.3 s to the one at 0.6 s.
+    assert rows[1]["t_start"] == pytest.approx(0.4) and rows[1]["duration"] == pytest.approx(0.3)
+    tr.require("body_y")
+    with pytest.raises(GapError) as e:
+        tr.require("body_x", "body_y", model="demo")
+    assert e.value.signals == ("body_x",) and "0.4000" in str(e.value) and "demo" in str(e.value)
+
+
+def test_fill_gaps_fills_interior_up_to_the_limit_only():
+    t = np.arange(12) * 0.1
+    x = 2.0 * t + 1.0  # a straight line: linear filling must reproduce it exactly
+    x[[0, 3, 6, 7, 8]] = np.nan
+    tr = Trial(t, {"body_x": x}).fill_gaps(0.2)
+    v = tr["body_x"]
+    assert np.isnan(v[0])                       # at the start: nothing to interpolate from
+    assert v[3] == pytest.approx(2.0 * 0.3 + 1.0)  # 0.2 s between valid neighbours: filled
+    assert np.isnan(v[6:9]).all()               # 0.4 s: longer than the limit
+    (rec,) = tr.metadata["gap_filling"]
+    assert rec["samples"] == 1 and rec["method"] == "linear"
+    c = np.array([1, 1, np.nan, 0, 0, np.nan, 0, 0.0])
+    tc = Trial(np.arange(8) * 0.1, {"skate_l_contact": c}).fill_gaps(1.0)
+    assert np.isnan(tc["skate_l_contact"][2]) and tc["skate_l_contact"][5] == 0  # a flag is never blended

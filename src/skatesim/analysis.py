@@ -22,8 +22,123 @@ from .models import get_model
 from .references import REFERENCES
 from .results import Analysis
 
+#: How many times ``window="auto"`` narrows the window as a model names more signals with gaps.
+_MAX_WINDOW_ROUNDS = 6
+
+
+def _probe(trial):
+    """A view of `trial` whose item access refuses a signal with gaps (GapError naming it and its gaps).
+
+    A model reads what it needs by ``trial[name]``; checking there means a model refuses only the
+    signals it uses, whatever it calls them, and optional signals it reads are checked as well.
+    """
+    from .trial import Trial
+
+    class Probe(Trial):
+        def __getitem__(self, name):
+            v = Trial.__getitem__(self, name)
+            if np.isnan(v).any():
+                Trial.require(self, name)  # raises GapError with the gap table
+            return v
+
+        def _new(self, time, signals, metadata):
+            return Trial(time, signals, metadata=metadata, name=self.name, source=self.source)
+
+    p = object.__new__(Probe)
+    p.__dict__.update(trial.__dict__)
+    return p
+
+
+def parse_window(value):
+    """``"auto"``, ``"T0:T1"`` (s) or a pair -> ``"auto"`` or ``(t0, t1)``; None stays None.
+
+    Raises
+    ------
+    ParameterError
+        Not ``auto`` and not two increasing numbers.
+    """
+    from .errors import ParameterError
+
+    if value is None or value == "auto":
+        return value
+    try:
+        t0, t1 = (float(x) for x in (value.split(":") if isinstance(value, str) else value))
+        ok = np.isfinite(t0) and np.isfinite(t1) and t1 > t0
+    except (TypeError, ValueError):
+        ok = False
+    if not ok:
+        raise ParameterError(f"window must be 'auto' or T0:T1 in seconds with T1 > T0 (e.g. 2.5:9), got {value!r}")
+    return (t0, t1)
+
+
+def select_window(trial, window, needed=()):
+    """The part of `trial` to analyse, and a record of how it was chosen.
+
+    Parameters
+    ----------
+    trial : Trial
+    window : None, "auto" or (t0, t1)
+        None: the whole trial. ``(t0, t1)``: that time range, s. ``"auto"``: the
+        longest stretch where all `needed` signals are valid.
+    needed : sequence of str
+        Signals that must be free of gaps (for ``"auto"``).
+
+    Returns
+    -------
+    (Trial, dict or None)
+        The windowed trial; ``{"t_start", "t_end", "samples", "how"}`` or None.
+    """
+    from .errors import GapError
+    from .gaps import longest_valid_window, valid_mask
+
+    if window is None:
+        return trial, None
+    if window == "auto":
+        if not needed:
+            return trial, None
+        best = longest_valid_window(valid_mask(trial.signals, needed))
+        if best is None or best[1] - best[0] < 2:
+            raise GapError(
+                f"{trial._label()}: no stretch of two or more samples where {', '.join(needed)} are all "
+                "valid, so --window auto finds nothing to analyse; fill gaps with --fill-gaps SECONDS",
+                signals=needed)
+        a, b = best
+        how = f"longest stretch where {', '.join(needed)} are all valid (--window auto)"
+        part = trial.slice(trial.time[a], trial.time[b - 1])
+    else:
+        part = trial.slice(*window)
+        how = "given (--window T0:T1)"
+    return part, {"t_start": float(part.time[0]), "t_end": float(part.time[-1]),
+                  "samples": part.n_samples, "how": how}
+
+
+def inputs_on_window(mod, trial, window=None, **options):
+    """``mod.inputs_from`` on the trial, or on the window `window` selects; refuses used signals with gaps.
+
+    Returns
+    -------
+    (inputs, Trial, dict or None)
+        The model inputs, the trial they were made from and the window record.
+    """
+    from .errors import GapError
+
+    part, record = select_window(trial, window) if window != "auto" else (trial, None)
+    needed: list[str] = []
+    for _ in range(_MAX_WINDOW_ROUNDS):
+        try:
+            return mod.inputs_from(_probe(part), **options), part, record
+        except GapError as exc:
+            if window != "auto" or not exc.signals or set(exc.signals) <= set(needed):
+                raise
+            needed += [s for s in exc.signals if s not in needed]
+            part, record = select_window(trial, "auto", needed)
+    raise GapError(f"{trial._label()}: --window auto did not settle on a window after "
+                   f"{_MAX_WINDOW_ROUNDS} rounds (signals with gaps: {', '.join(needed)}); give --window T0:T1",
+                   signals=needed)
+
+
 def analyze(trial, *, model="three-mass-2d", overrides: dict | None = None, fit=None, bootstrap: int = 4,
-            show_progress: bool = False, **options) -> Analysis:
+            show_progress: bool = False, fill_gaps: float | None = None, window=None, **options) -> Analysis:
     """Analyse one trial with one model: inputs, initial state, simulation, comparison, summary.
 
     Parameters
@@ -41,6 +156,13 @@ def analyze(trial, *, model="three-mass-2d", overrides: dict | None = None, fit=
         Noise-bootstrap replicates for the fit's uncertainty (0: none).
     show_progress : bool
         Progress on standard error during long steps.
+    fill_gaps : float, optional
+        Fill interior gaps (NaN) up to this many seconds first (:meth:`Trial.fill_gaps`).
+    window : None, "auto", "T0:T1" or (t0, t1)
+        Analyse only a time range: the given one, or ``"auto"``, the longest stretch
+        where every signal the model reads is valid. Without it, a signal the model
+        reads that has gaps is refused (:class:`~skatesim.errors.GapError`, naming it
+        and the gaps' time ranges).
     **options
         Options of the model's steps, routed by name to ``inputs_from``,
         ``initial_state`` and ``simulate`` (e.g. ``switching``, ``n_harmonics``,
@@ -62,6 +184,10 @@ def analyze(trial, *, model="three-mass-2d", overrides: dict | None = None, fit=
     from .models.base import ModelBase, split_options
 
     mod = get_model(model)
+    window = parse_window(window)
+    recorded = trial
+    if fill_gaps is not None:
+        trial = trial.fill_gaps(fill_gaps)
     # A model of one's own need not subclass ModelBase: its parameter resolution is the default.
     resolve = getattr(mod, "resolve_params", None) or ModelBase.resolve_params.__get__(mod)
     params, provenance = resolve(overrides, trial.metadata)
@@ -73,7 +199,7 @@ def analyze(trial, *, model="three-mass-2d", overrides: dict | None = None, fit=
         in_opts["params"] = params
     if "show_progress" in inspect.signature(mod.simulate).parameters:
         steps["simulate"]["show_progress"] = show_progress
-    inputs = mod.inputs_from(trial, **in_opts)
+    inputs, trial, window_record = inputs_on_window(mod, trial, window, **in_opts)
     fit_summary = None
     if fit:
         from .identify.fit import combined_uncertainty, fit_parameters, noise_bootstrap
@@ -120,6 +246,11 @@ def analyze(trial, *, model="three-mass-2d", overrides: dict | None = None, fit=
         "frame": "x forward, y left, z up",
     }
     summary.update(own)
+    summary["gaps"] = _gap_summary(recorded, trial)
+    if window_record is not None:
+        summary["window"] = window_record
+        warnings.append(f"analysed {window_record['t_start']:.4g} to {window_record['t_end']:.4g} s of a trial "
+                        f"spanning {recorded.time[0]:.4g} to {recorded.time[-1]:.4g} s: {window_record['how']}")
     summary["warnings"] = warnings
     if fit_summary is not None:
         summary["fitted"] = fit_summary["fitted"]
@@ -129,6 +260,20 @@ def analyze(trial, *, model="three-mass-2d", overrides: dict | None = None, fit=
     return Analysis(summary=to_jsonable(summary), results=results,
                     measured=tables.get("measured", pd.DataFrame({"time": t})),
                     inputs=tables.get("inputs", pd.DataFrame({"time": t})), result=result, comparison=comparison)
+
+
+def _gap_summary(recorded, analysed) -> dict:
+    """Gaps of the trial as recorded (per point), what was filled, what is left in the analysed part."""
+    from .gaps import point_gap_table
+
+    rows = point_gap_table(recorded.time, recorded.signals)
+    filled = list(analysed.metadata.get("gap_filling", []))
+    left = point_gap_table(analysed.time, analysed.signals)
+    return {"recorded": rows, "filled": filled, "fill_limit_s": analysed.metadata.get("gap_fill_limit_s"),
+            "remaining_in_window": left,
+            "note": ("no gaps" if not rows else
+                     f"{len(rows)} gap(s) in the recording, {len(filled)} filled "
+                     f"({filled[0]['method'] if filled else 'none'}); signals the model did not read may keep gaps")}
 
 
 def write_analysis(analysis: Analysis, out_dir, *, report: bool = True) -> list[Path]:
@@ -170,7 +315,26 @@ def _output_hook(summary: dict, kind: str):
 
 def format_summary(summary: dict) -> str:
     """Plain-text summary for the terminal, by the model's report kind (:data:`skatesim.report.REPORTS`)."""
-    return _output_hook(summary, "summary")(summary)
+    text = _output_hook(summary, "summary")(summary)
+    return text + _gap_lines(summary)
+
+
+def _gap_lines(summary: dict) -> str:
+    """The summary's gaps and window as text lines (empty when the trial had no gaps)."""
+    from .gaps import describe_filled, format_gap_table
+
+    gaps = summary.get("gaps") or {}
+    lines = []
+    if gaps.get("recorded"):
+        lines.append(f"gaps in the recording ({len(gaps['recorded'])}):")
+        lines += ["  " + line for line in format_gap_table(gaps["recorded"], limit=10).splitlines()]
+    if gaps.get("filled"):
+        lines.append(describe_filled(gaps["filled"], gaps.get("fill_limit_s")))
+    window = summary.get("window")
+    if window:
+        lines.append(f"window: {window['t_start']:.4g} to {window['t_end']:.4g} s ({window['samples']} samples), "
+                     f"{window['how']}")
+    return ("\n" + "\n".join(lines)) if lines else ""
 
 
 def rider_table(analyses) -> pd.DataFrame:

@@ -35,6 +35,21 @@ class MissingSignalError(SkatesimError, KeyError):
     """A model needs signals the trial does not have (names them)."""
 
 
+class GapError(MissingSignalError):
+    """A signal a model needs has gaps (NaN) where it is needed.
+
+    Attributes
+    ----------
+    signals : tuple of str
+        The needed signals that have gaps; ``--window auto`` uses them to find
+        the longest window where all are valid.
+    """
+
+    def __init__(self, message: str, signals=()):
+        super().__init__(message)
+        self.signals = tuple(signals)
+
+
 class TrialTooShortError(SkatesimError, ValueError):
     """A trial is too short for the requested model or analysis."""
 
@@ -45,6 +60,10 @@ class UnitsError(SkatesimError, ValueError):
 
 class ParameterError(SkatesimError, ValueError):
     """A model parameter or option is unknown, missing or out of its physical range."""
+
+
+class OutputError(SkatesimError, OSError):
+    """An output location cannot be used (is a file, unwritable, or would overwrite an input)."""
 
 
 class ModelContractError(SkatesimError, TypeError):

@@ -18,7 +18,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from skatesim.errors import MissingSignalError, TrialFormatError, TrialTooShortError
+from skatesim.errors import GapError, MissingSignalError, TrialFormatError, TrialTooShortError
+from skatesim.gaps import fill_gaps as _fill_gaps
+from skatesim.gaps import format_gap_table, gap_table
 
 __all__ = ["Trial"]
 
@@ -48,6 +50,7 @@ class Trial:
         Sample times in seconds. Finite, strictly increasing, ``N >= 2``.
     signals : mapping of str to array_like, each shape (N,)
         Named signals in SI units (m, rad, N; contact flags 0/1). Order is kept.
+        NaN marks a missing sample (a gap, :meth:`gaps`); infinity is refused.
     metadata : mapping, optional
         Free metadata (``discipline``, ``mass`` in kg, ``height`` in m,
         ``units``, ...). Copied.
@@ -155,12 +158,12 @@ class Trial:
                 f"{self._label()}: signal {key!r} has {v.shape[0]} samples but time has "
                 f"{self.time.shape[0]}; every signal must have one value per time stamp"
             )
-        bad = np.flatnonzero(~np.isfinite(v))
+        bad = np.flatnonzero(np.isinf(v))
         if bad.size:
             where = _few(f"{int(i)} (t={self.time[i]:.6g} s)" for i in bad)
             raise TrialFormatError(
-                f"{self._label()}: signal {key!r} has {bad.size} non-finite value(s) "
-                f"(NaN/inf) at sample index {where}; fill or remove the gaps first"
+                f"{self._label()}: signal {key!r} has {bad.size} infinite value(s) "
+                f"at sample index {where}; mark a missing sample as NaN (an empty cell) instead"
             )
         return _readonly(v)
 
@@ -203,9 +206,60 @@ class Trial:
         """float: sample rate in Hz, ``1 / median(diff(time))``."""
         return float(1.0 / np.median(np.diff(self.time)))
 
+    # ------------------------------------------------------------------- gaps
+    def gaps(self, names=None) -> list[dict]:
+        """Gap table (runs of NaN) of the signals `names` (default: all).
+
+        Returns
+        -------
+        list of dict
+            One row per gap, as :func:`skatesim.gaps.gap_table`: ``signal``,
+            ``t_start``, ``t_end`` (s), ``samples``, ``duration`` (s), ``where``.
+        """
+        names = self.columns if names is None else list(names)
+        missing = [n for n in names if n not in self._signals]
+        if missing:
+            self[missing[0]]  # the usual MissingSignalError
+        return gap_table(self.time, {n: self._signals[n] for n in names})
+
+    def fill_gaps(self, max_s: float) -> Trial:
+        """Return a trial with interior gaps up to `max_s` seconds filled linearly.
+
+        Longer gaps and gaps at the start or end stay NaN; a ``*_contact``
+        flag is filled only where it is the same on both sides. The filled
+        gaps are appended to ``metadata["gap_filling"]`` (rows of
+        :func:`skatesim.gaps.fill_gaps`, with the method).
+
+        Raises
+        ------
+        ParameterError
+            If `max_s` is not a positive number.
+        """
+        from skatesim.errors import ParameterError
+
+        try:
+            ok = float(max_s) > 0 and np.isfinite(float(max_s))
+        except (TypeError, ValueError):
+            ok = False
+        if not ok:
+            raise ParameterError(
+                f"fill-gaps must be a positive number of seconds (the longest gap to fill), got {max_s!r}"
+            )
+        flags = [n for n in self.columns if n.endswith("_contact") or n.endswith("_flag")]
+        filled, records = _fill_gaps(self.time, self._signals, float(max_s), flags=flags)
+        meta = dict(self.metadata)
+        meta["gap_filling"] = list(meta.get("gap_filling", [])) + records
+        meta["gap_fill_limit_s"] = float(max_s)
+        return self._new(self.time, filled, meta)
+
+    @property
+    def has_gaps(self) -> bool:
+        """bool: whether any signal has a missing (NaN) sample."""
+        return any(np.isnan(v).any() for v in self._signals.values())
+
     # ----------------------------------------------------------- requirements
     def require(self, *names: str, model: str | None = None) -> None:
-        """Check that all `names` are signals of this trial.
+        """Check that all `names` are signals of this trial, without gaps.
 
         Parameters
         ----------
@@ -218,15 +272,26 @@ class Trial:
         ------
         MissingSignalError
             Listing all missing names, who needs them and what the trial has.
+        GapError
+            If a needed signal has gaps: names each with its time ranges.
         """
-        missing = [n for n in names if n not in self._signals]
-        if not missing:
-            return
         who = f"model {model!r}" if model else "this analysis"
-        raise MissingSignalError(
-            f"{who} needs signal(s) {', '.join(missing)} which {self._label()} does not have; "
-            f"the trial has: {', '.join(self.columns) or '(no signals)'}"
-        )
+        missing = [n for n in names if n not in self._signals]
+        if missing:
+            raise MissingSignalError(
+                f"{who} needs signal(s) {', '.join(missing)} which {self._label()} does not "
+                f"have; the trial has: {', '.join(self.columns) or '(no signals)'}"
+            )
+        rows = self.gaps(dict.fromkeys(names))
+        if rows:
+            holed = list(dict.fromkeys(r["signal"] for r in rows))
+            raise GapError(
+                f"{who} needs signal(s) {', '.join(holed)} without gaps, but {self._label()} "
+                f"has {len(rows)} gap(s) in them:\n{format_gap_table(rows, limit=8)}\n"
+                "fill short gaps with --fill-gaps SECONDS, or run on the longest valid stretch "
+                "with --window auto (or --window T0:T1)",
+                signals=holed,
+            )
 
     def require_duration(self, seconds: float, what: str) -> None:
         """Check that the trial lasts at least `seconds`.

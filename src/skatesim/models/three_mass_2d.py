@@ -30,6 +30,7 @@ from ..errors import ParameterError, SkatesimError
 from ..kinematics.contact import SwitchSchedule, detect_switches
 from ..parameters import param, parameter_info, resolve, validate_fields
 from ..kinematics.leg_extension import RelativeJets, leg_extension, steer_from_velocity
+from ..kinematics.plausibility import check_forward_speed
 from ..signals.fourier import PiecewiseSeries, fit_piecewise, fit_polynomial_piecewise
 from . import three_mass_equations as eqs
 from .base import Comparison, ModelBase, ModelResult
@@ -341,6 +342,7 @@ def inputs_from(trial, *, switching: str = "auto", margin: float = 0.25, period=
     """
     trial.require(*REQUIRED_SIGNALS, model=NAME)
     t = np.asarray(trial.time, float)
+    check_forward_speed(t, trial["body_x"], trial["body_y"], what=f"model {NAME!r} on {trial.name!r}")
     detected = detect_switches(trial, switching)
     schedule = _merge_tiny_edges(detected, t)
     breaks = schedule.breaks
