@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from skatesim.errors import (MissingSignalError, ParameterError, SkatesimError, TrialFormatError,
-                             UnitsError)
+from skatesim.errors import (MissingSignalError, ParameterError, SkatesimError,
+                             SkatesimWarning, TrialFormatError, UnitsError)
 
 SAMPLES = Path(__file__).resolve().parents[2] / "shared" / "data" / "mocap_samples"
 DATA = Path(__file__).resolve().parent / "data"
@@ -53,14 +53,15 @@ def test_samples_folder_resolves_beside_the_project():
 # ------------------------------------- checks shared by a real-sample test and its twin
 def _check_four_processor_formats(paths, n_points, n_frames):
     """The four processor formats (``paths``, reference first) give the same points in metres."""
-    reads = [read_c3d(p, fill_gaps=0.5) for p in paths]
-    ref_trial, ref_analog, ref_info = reads[0]
+    reads = [read_c3d(p) for p in paths]
+    ref_trial, ref_analog, ref_info = reads[0].points, reads[0].analog, reads[0].info
     assert ref_info["point_units"] == "mm" and ref_info["point_rate"] == 50.0
     assert ref_info["n_points"] == n_points and ref_info["n_frames"] == n_frames
     assert ref_trial.metadata["conversions"][0] == "position: mm -> m (x 0.001)"
     # metres: a foot marker is within a lab of a few metres, not thousands
-    assert np.max(np.abs(ref_trial.to_pandas().drop(columns="time").to_numpy())) < 5.0
-    for (trial, analog, info), name in zip(reads[1:], [p.name for p in paths[1:]]):
+    assert np.nanmax(np.abs(ref_trial.to_pandas().drop(columns="time").to_numpy())) < 5.0
+    for rec, name in zip(reads[1:], [p.name for p in paths[1:]]):
+        trial, analog, info = rec.points, rec.analog, rec.info
         assert trial.columns == ref_trial.columns, name
         assert info["invalid_points"] == ref_info["invalid_points"], name
         for c in trial.columns:
@@ -82,14 +83,26 @@ def _check_raw_points_agree(paths, has_invalid=False):
         np.testing.assert_allclose(p, pts[0], atol=1e-4, equal_nan=True)
 
 
-def _check_invalid_points(path, n_invalid, error_match):
-    """LFT1's ``n_invalid`` invalid frames are reported, the marker dropped, or refused."""
-    trial, _, info = read_c3d(path)
+def _check_invalid_points(path, n_invalid):
+    """LFT1's ``n_invalid`` invalid frames are kept as NaN (the marker is not dropped), tabulated
+    in ``info["gaps"]``, and ``trial.fill_gaps`` bridges them afterwards."""
+    import ezc3d
+
+    rec = read_c3d(path)
+    trial, info = rec.points, rec.info
     assert info["invalid_points"]["LFT1"] == n_invalid
-    assert "LFT1" in info["dropped_points"] and "lft1_x" not in trial
-    assert any("left out" in w for w in trial.metadata["warnings"])
-    with pytest.raises(TrialFormatError, match=error_match):
-        read_c3d(path, on_gaps="error")
+    assert "dropped_points" not in info and "lft1_x" in trial
+    raw_invalid = np.isnan(ezc3d.c3d(str(path))["data"]["points"][0, info["point_labels"].index("LFT1")])
+    np.testing.assert_array_equal(np.isnan(trial["lft1_x"]), raw_invalid)
+    assert raw_invalid.sum() == n_invalid
+    rows = [g for g in info["gaps"] if g["signal"] == "lft1"]
+    assert sum(g["samples"] for g in rows) == n_invalid
+    assert any("fill_gaps" in w for w in trial.metadata["warnings"])
+    interior = [g for g in rows if g["where"] == "interior"]
+    if interior:  # the fixture's gap is interior; Sample01's are at the ends
+        filled = trial.fill_gaps(max(g["duration"] for g in interior))
+        assert np.isfinite(filled["lft1_x"]).sum() == trial.n_samples - sum(
+            g["samples"] for g in rows if g["where"] != "interior")
 
 
 def _check_analog_scale_offset_and_gen_scale(path, n_channels, n_frames, nonzero=False):
@@ -110,7 +123,8 @@ def _check_analog_scale_offset_and_gen_scale(path, n_channels, n_frames, nonzero
         assert np.all(expect != 0.0)
     np.testing.assert_allclose(c["data"]["analogs"][0, :n_channels, 0], expect, rtol=1e-6)
     # and read_c3d adds only the unit conversion (ntmm -> N m)
-    _, analog, info = read_c3d(path)
+    rec = read_c3d(path)
+    analog, info = rec.analog, rec.info
     np.testing.assert_allclose(analog["fz1"].iloc[0], expect[2], rtol=1e-6)
     np.testing.assert_allclose(analog["mx1"].iloc[0], expect[3] * 0.001, rtol=1e-6)
     assert info["analog_units"][:6] == ["N", "N", "N", "N m", "N m", "N m"]
@@ -129,10 +143,11 @@ def _check_sgi_refused(path):
 
 def _check_readable_format(path, ref_path, n_points):
     """``path`` reads (mm, 50 Hz, ``n_points`` points) to the same points as ``ref_path``."""
-    trial, analog, info = read_c3d(path, fill_gaps=0.5)
+    rec = read_c3d(path)
+    trial, info = rec.points, rec.info
     assert (info["n_points"] == n_points and info["point_rate"] == 50.0
             and info["point_units"] == "mm")
-    ref, _, _ = read_c3d(ref_path, fill_gaps=0.5)
+    ref = read_c3d(ref_path).points
     assert trial.columns == ref.columns
     for c in trial.columns:
         np.testing.assert_allclose(trial[c], ref[c], atol=1e-3)
@@ -142,7 +157,8 @@ def _check_points_analogs_rates_and_events(path, n_points, n_frames, n_analog, a
                                            labels, contexts=None):
     """A Qualisys-style file: 200 Hz points, 2000 Hz analogs, first frame 704, events ``labels``
     (and, if given, their ``contexts``) within the trial, file axes kept."""
-    trial, analog, info = read_c3d(path)
+    rec = read_c3d(path)
+    trial, analog, info = rec.points, rec.analog, rec.info
     assert (info["n_points"] == n_points and info["point_rate"] == 200.0
             and info["n_frames"] == n_frames)
     assert info["analog_rate"] == 2000.0 and len(info["analog_labels"]) == n_analog
@@ -161,7 +177,8 @@ def _check_points_analogs_rates_and_events(path, n_points, n_frames, n_analog, a
 
 
 def _check_force_platform_analog_channels(path):
-    trial, analog, info = read_c3d(path)
+    rec = read_c3d(path)
+    trial, analog, info = rec.points, rec.analog, rec.info
     assert info["analog_rate"] == 1000.0 and info["point_rate"] == 250.0
     assert analog.shape == (8, 17) and set(info["analog_units"]) == {"N"}
     assert trial.n_samples == 2
@@ -169,9 +186,9 @@ def _check_force_platform_analog_channels(path):
 
 
 def _check_frame_conversion_and_mapping(path, missing_match):
-    ref, _, _ = read_c3d(path)
-    conv, _, info = read_c3d(path, frame="x=-y,y=x,z=z",
-                             mapping={"L_IAS": "l_asis", "r_ias": "r_asis"})
+    ref = read_c3d(path).points
+    rec = read_c3d(path, frame="x=-y,y=x,z=z", mapping={"L_IAS": "l_asis", "r_ias": "r_asis"})
+    conv, info = rec.points, rec.info
     np.testing.assert_allclose(conv["l_asis_x"], -ref["l_ias_y"])
     np.testing.assert_allclose(conv["l_asis_y"], ref["l_ias_x"])
     assert "r_asis_z" in conv and conv.metadata["frame"] == "x forward, y left, z up"
@@ -187,8 +204,8 @@ def _check_frame_conversion_and_mapping(path, missing_match):
 def _check_mapping_file_through_read_c3d(path, tmp_path):
     m = tmp_path / "lab.csv"
     m.write_text("marker,landmark\n# pelvis\nL_IAS,l_asis\nR_IAS,r_asis\n")
-    trial, _, info = read_c3d(path, mapping=m)
-    assert info["landmarks"][0] == "l_asis" and "r_asis_x" in trial
+    rec = read_c3d(path, mapping=m)
+    assert rec.info["landmarks"][0] == "l_asis" and "r_asis_x" in rec.points
 
 
 # ------------------------------------------------------ tests on the third-party samples
@@ -206,7 +223,7 @@ def test_sample01_raw_points_agree_including_invalid_frames():
 @pytest.mark.real_sample(SAMPLE01[0],
                          twin="test_walk_invalid_points_are_reported_and_dropped_or_refused")
 def test_invalid_points_are_reported_and_dropped_or_refused():
-    _check_invalid_points(sample(SAMPLE01[0]), 30, r"Sample01_Eb015pi\.c3d.*'LFT1'.*fill_gaps")
+    _check_invalid_points(sample(SAMPLE01[0]), 30)
 
 
 @pytest.mark.real_sample("Sample01_Eb015pi.c3d",
@@ -266,7 +283,7 @@ def test_walk_raw_points_agree_including_invalid_frames():
 
 
 def test_walk_invalid_points_are_reported_and_dropped_or_refused():
-    _check_invalid_points(fixture(WALK[0]), 3, r"walk_pc_int\.c3d.*'LFT1'.*fill_gaps")
+    _check_invalid_points(fixture(WALK[0]), 3)
 
 
 def test_walk_ezc3d_applies_analog_scale_offset_and_gen_scale():
@@ -324,16 +341,18 @@ def test_unknown_point_units(monkeypatch):
     path = _fake(monkeypatch, mut)
     with pytest.raises(UnitsError, match=r"forceplate\.c3d.*POINT:UNITS is 'inch'.*units='mm'"):
         read_c3d(path)
-    trial, _, info = read_c3d(path, units="mm")
-    assert info["point_units"] == "mm"
+    assert read_c3d(path, units="mm").info["point_units"] == "mm"
 
 
-def test_mismatched_rates(monkeypatch):
+def test_mismatched_rates_cost_the_analogs_not_the_points(monkeypatch):
     def mut(d):
         d["parameters"]["ANALOG"]["RATE"]["value"] = np.array([900.0])
     path = _fake(monkeypatch, mut)
-    with pytest.raises(TrialFormatError, match=r"forceplate\.c3d: mismatched rates.*900"):
-        read_c3d(path)
+    with pytest.warns(SkatesimWarning, match=r"analog.*left out.*900 Hz.*250 Hz"):
+        rec = read_c3d(path)
+    assert rec.analog is None and rec.forces is None
+    assert rec.points.n_samples == 2 and "lpsis_x" in rec.points
+    assert "900" in rec.info["analog_dropped"] and "250" in rec.info["analog_dropped"]
 
 
 def test_point_rate_disagrees_with_header(monkeypatch):
