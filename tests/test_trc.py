@@ -5,7 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from skatesim.errors import ParameterError, TrialFormatError, UnitsError
+from skatesim.errors import ParameterError, SkatesimWarning, TrialFormatError, UnitsError
 from skatesim.io.trc import normalise_marker_name, read_trc
 from skatesim.kinematics.keypoints import keypoint_array
 
@@ -98,20 +98,23 @@ def test_comma_separated_file_without_blank_line(tmp_path):
     np.testing.assert_allclose(tr["l_heel_z"], [0.9, 1.0, 1.1, 1.2, 1.3])
 
 
-def test_missing_coordinates_name_marker_and_time_unless_filled(tmp_path):
+def test_missing_coordinates_are_gaps_listed_by_marker_and_filled_on_request(tmp_path):
     path = write_trc(tmp_path, cell=(2, 3, ""))  # R-Knee Y (paper: up) of frame 3 empty
-    with pytest.raises(TrialFormatError) as err:
-        read_trc(path)
-    msg = str(err.value)
-    assert "'R-Knee'" in msg and "t = 0.02 s" in msg and "line 9" in msg and "fill_gaps" in msg
-    tr = read_trc(path, fill_gaps=0.05)
+    with pytest.warns(SkatesimWarning, match="1 gap.*r_knee"):
+        tr = read_trc(path)
+    assert np.isnan(tr["r_knee_z"][2]) and np.isfinite(tr["r_knee_x"][2])
+    assert tr.metadata["gaps"] == [{"signal": "r_knee", "t_start": 0.02, "t_end": 0.02,
+                                    "samples": 1, "duration": pytest.approx(0.02),
+                                    "where": "interior"}]
+    with pytest.warns(SkatesimWarning):
+        filled = read_trc(path, fill_gaps=0.05)
     # linear track: interpolation gives the exact value (paper y -> project z)
-    assert tr["r_knee_z"][2] == pytest.approx(0.502)
-    assert tr.metadata["gap_filling"] == [
-        {"column": "r_knee_z", "t_start": 0.02, "t_end": 0.02, "samples": 1}]
-    edge = write_trc(tmp_path, cell=(0, 2, ""), name="edge")
-    with pytest.raises(TrialFormatError, match="start"):
-        read_trc(edge, fill_gaps=0.05)
+    assert filled["r_knee_z"][2] == pytest.approx(0.502)
+    assert [(g["signal"], g["samples"]) for g in filled.metadata["gap_filling"]] == [("r_knee_z", 1)]
+    with pytest.warns(SkatesimWarning):
+        edge = read_trc(write_trc(tmp_path, cell=(0, 2, ""), name="edge"), fill_gaps=0.05)
+    assert np.isnan(edge["r_knee_y"][0])  # an edge gap is never filled
+    assert edge.metadata["gaps"][0]["where"] == "start"
 
 
 def test_malformed_files_name_the_line(tmp_path):

@@ -1,7 +1,7 @@
 """Reader of TRC marker files (motion capture / markerless keypoints).
 
 A TRC file (OpenSim, Motion Analysis, pose-estimation exports) is a text
-table, tab- or comma-separated::
+table, tab-separated (comma and semicolon are read too)::
 
     PathFileType  4  (X/Y/Z)  NAME.trc
     DataRate  CameraRate  NumFrames  NumMarkers  Units  OrigDataRate  ...
@@ -34,6 +34,24 @@ Frames (``frame=``):
 Every conversion (units, frame) is recorded in ``metadata["conversions"]``;
 ``metadata["frame"]`` is the project frame of the values, and
 ``metadata["source_frame"]`` says what the file used.
+
+Time base: the rows are sampled at the header ``DataRate`` (``CameraRate``
+when DataRate is empty). Each printed time must lie within half a unit of
+its last printed decimal of ``t0 + i / DataRate`` (OpenSim's 60 Hz tutorial
+files print 0.017, 0.033, 0.050, ...); the trial's time is then rebuilt from
+the rate (:func:`skatesim.io.timebase.regular_time_base`,
+``metadata["time_base"]``). ``Frame#`` must count up by one. A dropped frame
+(a Frame# jump, or a time step of about ``k / DataRate`` with ``k >= 2``) or
+times off the grid are refused, naming the lines.
+
+Gaps and labels: empty or NaN coordinates stay NaN (``metadata["gaps"]``,
+rows of :func:`skatesim.gaps.point_gap_table`); ``fill_gaps=`` fills short
+interior gaps. A duplicated marker name is made unique (``RKNE_2``) with a
+warning (``metadata["renamed_labels"]``).
+
+Text: tab-, comma- or semicolon-separated (``metadata["delimiter"]``);
+UTF-8 with or without byte-order mark, else Latin-1 with a warning
+(``metadata["encoding"]``), see :func:`skatesim.io.textfile.decode_text`.
 """
 
 from __future__ import annotations
@@ -46,8 +64,11 @@ from typing import Mapping
 import numpy as np
 
 from skatesim.errors import ParameterError, TrialFormatError, UnitsError
+from skatesim.gaps import point_gap_table, unique_labels
 from skatesim.io.mapping import apply_mapping, normalise_marker_name
-from skatesim.io.native import PROJECT_FRAME, SI_UNITS, _fill_gaps, check_time_base
+from skatesim.io.native import PROJECT_FRAME, SI_UNITS
+from skatesim.io.opensim import DELIMITER_NAMES, _isfloat, _note, decimal_comma_hint, decode_text
+from skatesim.io.timebase import printed_tolerance, regular_time_base
 from skatesim.trial import Trial
 
 __all__ = ["read_trc", "normalise_marker_name", "TRC_FRAMES", "TRC_UNITS"]
@@ -76,6 +97,7 @@ _FORMULA = {
 _MAX_SPEED = 50.0  # m/s, median sample-to-sample speed of a marker
 _MAX_SPAN = 10_000.0  # m, range of a marker coordinate
 _FEW = 5
+_RATE_TOL = 0.01  # relative: header rate vs the Time column, beyond the printed rounding
 
 
 def _split(line: str, delim: str) -> list[str]:
@@ -120,51 +142,66 @@ def _frame(frame: str) -> str:
 
 def read_trc(path: str | os.PathLike, *, mapping: Mapping[str, str] | None = None,
              frame: str = "paper", mass: float | None = None,
-             fill_gaps: float | None = None, max_jitter: float = 0.01,
+             fill_gaps: float | None = None, max_jitter: float = 0.0,
              name: str | None = None) -> Trial:
     """Read a TRC marker file into a trial (m, project frame).
 
     Parameters
     ----------
     path : path-like
-        The ``.trc`` file (tab- or comma-separated).
+        The ``.trc`` file (tab-, comma- or semicolon-separated; the delimiter
+        is detected from line 1 and recorded).
     mapping : mapping of str to str, optional
         TRC marker name -> keypoint name (e.g. ``{"RKnee": "r_knee"}``).
         Markers not listed get their normalised name
-        (:func:`normalise_marker_name`).
+        (:func:`normalise_marker_name`). A duplicated marker name is first
+        made unique (``RKNE``, ``RKNE_2``; :func:`skatesim.gaps.unique_labels`),
+        and the mapping applies to the unique names.
     frame : {"paper", "opensim", "project"}, default "paper"
         Axes of the file (see the module docstring); ``"y-up"`` is an alias
         of ``"opensim"``.
     mass : float, optional
         Athlete mass, kg, stored as ``metadata["mass"]``.
     fill_gaps : float, optional
-        Longest interior gap, s, to fill by linear interpolation (the time
-        between the valid samples on either side). Without it any empty or
-        NaN coordinate is an error. Gaps at the start or end are never filled.
-    max_jitter : float, default 0.01
-        Largest allowed relative deviation of a time step from the median.
+        Longest interior gap, s, to fill by linear interpolation
+        (:meth:`Trial.fill_gaps`). Without it empty or NaN coordinates stay
+        NaN (gaps, listed in ``metadata["gaps"]``). Gaps at the start or end
+        are never filled.
+    max_jitter : float, default 0
+        Extra allowed deviation of a printed time from ``t0 + i / DataRate``,
+        as a fraction of the sample period, on top of the printed precision.
     name : str, optional
         Trial name; default the file stem.
 
     Returns
     -------
     Trial
-        Columns ``{keypoint}_x/_y/_z`` (m, project frame) in marker order.
-        ``metadata``: ``sample_rate`` (Hz, from the Time column), ``frame``
-        (the project frame), ``source_frame``, ``units`` (SI),
-        ``conversions`` (list of str), ``markers`` (marker -> keypoint),
-        ``trc`` (the header fields), ``mass`` if given, ``gap_filling`` if
-        gaps were filled, ``warnings`` if any (e.g. a NumFrames that
-        disagrees with the rows found).
+        Columns ``{keypoint}_x/_y/_z`` (m, project frame) in marker order, on
+        the time base ``t0 + i / DataRate`` rebuilt from the header rate
+        (the printed times lie within their printed precision of it).
+        ``metadata``: ``sample_rate`` (Hz, the header DataRate),
+        ``time_base`` (how the time base was rebuilt), ``frame`` (the
+        project frame), ``source_frame``, ``units`` (SI), ``conversions``
+        (list of str), ``markers`` (unique marker name -> keypoint),
+        ``renamed_labels`` (list of ``[index, old, new]`` for duplicated
+        marker names), ``gaps`` (rows of
+        :func:`skatesim.gaps.point_gap_table`, before any filling),
+        ``first_frame`` (Frame# of the first row), ``encoding``,
+        ``delimiter``, ``trc`` (the header fields), ``mass`` if given,
+        ``gap_filling`` if gaps were filled, ``warnings`` if any (a
+        NumFrames that disagrees with the rows found, duplicate names, gaps,
+        a Latin-1 file); each warning is also emitted as a SkatesimWarning.
 
     Raises
     ------
     TrialFormatError
-        Missing file, not a TRC file, malformed header (names the line),
-        marker count disagreeing with NumMarkers, a row with the wrong number
-        of cells or a non-numeric cell (names the line and marker), bad Time
-        column, gaps without `fill_gaps` (names marker, time and line), gaps
-        too long or at the edges, duplicate keypoint names.
+        Missing file, binary or UTF-16 content, not a TRC file, malformed
+        header (names the line), marker count disagreeing with NumMarkers, a
+        row with the wrong number of cells or a non-numeric cell (names the
+        line and marker), missing or non-increasing times, a dropped frame (a
+        Frame# jump or a time step of k >= 2 samples; names the lines), times
+        off the DataRate grid by more than their printed precision (names the
+        line), duplicate keypoint names after mapping.
     UnitsError
         Unknown Units, or positions implausible for the stated Units.
     ParameterError
@@ -173,20 +210,20 @@ def read_trc(path: str | os.PathLike, *, mapping: Mapping[str, str] | None = Non
     if fill_gaps is not None and not (isinstance(fill_gaps, (int, float)) and
                                       math.isfinite(fill_gaps) and fill_gaps > 0):
         raise ParameterError(f"fill_gaps must be a positive number of seconds, got {fill_gaps!r}")
-    if not (isinstance(max_jitter, (int, float)) and math.isfinite(max_jitter) and max_jitter >= 0):
-        raise ParameterError(f"max_jitter must be a non-negative fraction, got {max_jitter!r}")
+    if not (isinstance(max_jitter, (int, float)) and math.isfinite(max_jitter) and
+            0 <= max_jitter < 0.5):
+        raise ParameterError(f"max_jitter must be a fraction of a sample period in [0, 0.5), "
+                             f"got {max_jitter!r}")
     if mass is not None and not (isinstance(mass, (int, float)) and not isinstance(mass, bool)
                                  and math.isfinite(mass) and mass > 0):
         raise ParameterError(f"mass must be a positive number of kg, got {mass!r}")
     fkey = _frame(frame)
     path = Path(path)
     where = str(path)
-    if not path.is_file():
-        raise TrialFormatError(f"{where}: TRC file not found; give the path of an existing .trc file")
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except UnicodeDecodeError:
-        text = path.read_text(encoding="latin-1")
+    text, encoding = decode_text(path, "TRC file")
+    warnings: list[str] = []
+    if encoding not in ("utf-8", "utf-8-sig"):
+        _note(warnings, where, f"the file is not UTF-8; decoded as {encoding}")
     lines = text.splitlines()
     if len(lines) < 5:
         raise TrialFormatError(
@@ -194,18 +231,22 @@ def read_trc(path: str | os.PathLike, *, mapping: Mapping[str, str] | None = Non
             "header keys, header values, marker names, X1 Y1 Z1 labels) and then data rows"
         )
     first = lines[0]
-    delim = "\t" if "\t" in first else ("," if "," in first else None)
-    cells1 = _split(first, delim) if delim else first.split()
-    if not cells1 or cells1[0].lower() != "pathfiletype":
+    word = first.strip()[:12]
+    if word.lower() != "pathfiletype":
         raise TrialFormatError(
-            f"{where}: line 1 starts with {cells1[0] if cells1 else ''!r}, not 'PathFileType'; "
+            f"{where}: line 1 starts with {first.strip()[:20]!r}, not 'PathFileType'; "
             "this is not a TRC file (or its first line is missing)"
         )
+    after = first.strip()[12:13]
+    delim = after if after in ("\t", ",", ";") else None
     if delim is None:
         raise TrialFormatError(
-            f"{where}: line 1: no tab or comma separator found; TRC files are tab- (or comma-) "
-            "separated"
+            f"{where}: line 1: 'PathFileType' is followed by "
+            f"{'a space' if after == ' ' else repr(after)}, not by a tab, comma or semicolon; "
+            "TRC files are tab-separated (comma and semicolon are also read): re-export the "
+            "file with tabs"
         )
+    cells1 = _split(first.strip(), delim)
 
     # ---- header keys / values (lines 2, 3)
     keys_row, vals_row = _split(lines[1], delim), _split(lines[2], delim)
@@ -213,7 +254,16 @@ def read_trc(path: str | os.PathLike, *, mapping: Mapping[str, str] | None = Non
     for j, k in enumerate(keys_row):
         if k:
             keys[k.lower()] = vals_row[j] if j < len(vals_row) else ""
-    rate = _number(_header_value(keys, "DataRate", where), "DataRate", where)
+    rate_key = "DataRate"
+    if not keys.get("datarate") and keys.get("camerarate"):
+        rate_key = "CameraRate"
+        _note(warnings, where, "header has no DataRate value; the CameraRate was used as the "
+              "sample rate of the rows")
+    rate = _number(_header_value(keys, rate_key, where), rate_key, where)
+    camera = keys.get("camerarate")
+    if camera and rate_key == "DataRate" and _isfloat(camera) and float(camera) != rate:
+        _note(warnings, where, f"header CameraRate {camera} Hz differs from DataRate {rate:g} Hz; "
+              "the rows are sampled at DataRate")
     n_markers = _number(_header_value(keys, "NumMarkers", where), "NumMarkers", where, integer=True)
     unit_text = _header_value(keys, "Units", where)
     factor = TRC_UNITS.get(unit_text.strip().lower())
@@ -247,7 +297,12 @@ def read_trc(path: str | os.PathLike, *, mapping: Mapping[str, str] | None = Non
             f"{where}: line 4: marker names must stand every third cell after 'Time' "
             f"(one name per X, Y, Z triplet); misplaced: {', '.join(misplaced) or 'order'}"
         )
-    markers = [c for _, c in found]
+    markers, renamed = unique_labels([c for _, c in found])
+    if renamed:
+        _note(warnings, where,
+              f"duplicate marker name(s) on line 4 made unique: "
+              + ", ".join(f"{old} -> {new} (marker {i + 1})" for i, old, new in renamed[:_FEW])
+              + (f", ... ({len(renamed)} in total)" if len(renamed) > _FEW else ""))
     labels = [c for c in _split(lines[4], delim)[2:] if c]
     if len(labels) != 3 * n_markers:
         raise TrialFormatError(
@@ -264,9 +319,14 @@ def read_trc(path: str | os.PathLike, *, mapping: Mapping[str, str] | None = Non
         if not any(cells):
             continue  # blank line (e.g. after the header)
         if len(cells) < width:
+            other = "\t" if "\t" in raw else (";" if ";" in raw else ("," if "," in raw else None))
+            hint = ""
+            if other != delim:
+                hint = (f" (this line is {DELIMITER_NAMES[other]}-separated, the header "
+                        f"{DELIMITER_NAMES[delim]}-separated)")
             raise TrialFormatError(
                 f"{where}: line {ln} has {len(cells)} cell(s), expected {width} (Frame#, Time "
-                f"and X, Y, Z of {n_markers} markers); leave missing values empty but keep "
+                f"and X, Y, Z of {n_markers} markers){hint}; leave missing values empty but keep "
                 "the separators"
             )
         extra = [c for c in cells[width:] if c]
@@ -279,7 +339,6 @@ def read_trc(path: str | os.PathLike, *, mapping: Mapping[str, str] | None = Non
         line_no.append(ln)
     if len(rows) < 2:
         raise TrialFormatError(f"{where}: {len(rows)} data row(s); a trial needs at least 2")
-    lines_arr = np.asarray(line_no, dtype=np.int64)
     data = np.empty((len(rows), width - 1))  # time + 3M coordinates (Frame# dropped)
     for j in range(1, width):
         col = [r[j] if r[j] else "nan" for r in rows]
@@ -293,27 +352,32 @@ def read_trc(path: str | os.PathLike, *, mapping: Mapping[str, str] | None = Non
                     what = "Time" if j == 1 else (
                         f"marker {markers[(j - 2) // 3]!r} {'XYZ'[(j - 2) % 3]}")
                     raise TrialFormatError(
-                        f"{where}: line {line_no[i]}, {what}: {c!r} is not a number; write "
-                        "plain decimal numbers (leave the cell empty for a missing value)"
+                        f"{where}: line {line_no[i]}, {what}: {c!r} is not a number"
+                        f"{decimal_comma_hint(c, delim)}; write plain decimal numbers (leave the "
+                        "cell empty for a missing value)"
                     ) from None
-    warnings = []
     if n_frames is not None and n_frames != len(rows):
         warnings.append(
             f"header NumFrames is {n_frames} but the file has {len(rows)} data rows; "
             "the rows found were read"
         )
 
-    # ---- time
-    t = data[:, 0]
-    check_time_base(t, lines_arr, where=where, max_jitter=max_jitter, time_unit=None, sample_rate=rate,
-                    column="column 'Time'", rate_name="header DataRate")
-    dt = np.diff(t)
-    actual = 1.0 / float(np.median(dt))
+    # ---- frame numbers: consecutive, else a frame was dropped
+    first_frame = _check_frames([r[0] for r in rows], line_no, where, warnings)
+
+    # ---- time: the printed times must lie on t0 + i / rate within their printed precision
+    t_cells = [r[1] for r in rows]
+    t_file = data[:, 0]
+    _check_rate(t_file, t_cells, rate, rate_key, line_no, where)
+    tb = regular_time_base(t_file, t_cells, rate, lines=line_no, where=where,
+                           column="column 'Time'", rate_name=f"header {rate_key}",
+                           max_jitter=max_jitter)
+    t = tb.time
 
     # ---- units and frame
     xyz = data[:, 1:].reshape(len(rows), n_markers, 3) * factor
     perm = TRC_FRAMES[fkey][1]
-    xyz = np.stack([sign * xyz[..., src] for src, sign in perm], axis=-1)
+    xyz = np.stack([sign * xyz[..., src] for src, sign in perm], axis=-1) + 0.0
     conversions = []
     if factor != 1.0:
         conversions.append(f"position: {unit_text.strip()} -> m (x {factor:.10g})")
@@ -321,32 +385,108 @@ def read_trc(path: str | os.PathLike, *, mapping: Mapping[str, str] | None = Non
         conversions.append(
             f"frame: {TRC_FRAMES[fkey][0]} -> {PROJECT_FRAME}: {_FORMULA[fkey]}"
         )
+    _check_plausible(xyz, 1.0 / rate, markers, unit_text, where)
 
-    # ---- gaps
     cols = [f"{kp}_{ax}" for kp in kp_names for ax in "xyz"]
-    table = np.column_stack([t, xyz.reshape(len(rows), -1)])
-    missing = ~np.isfinite(table[:, 1:])
-    if missing.any() and fill_gaps is None:
-        parts = []
-        per_marker = missing.reshape(len(rows), n_markers, 3).any(axis=2)
-        bad_m = np.flatnonzero(per_marker.any(axis=0))
-        for m in bad_m[:_FEW]:
-            rows_m = np.flatnonzero(per_marker[:, m])
-            shown = ", ".join(f"{t[i]:.6g} s (line {lines_arr[i]})" for i in rows_m[:3])
-            more = f", ... ({rows_m.size} samples)" if rows_m.size > 3 else ""
-            parts.append(f"marker {markers[m]!r} ({kp_names[m]}) at t = {shown}{more}")
-        also = f"; {bad_m.size} markers in total" if bad_m.size > _FEW else ""
-        raise TrialFormatError(
-            f"{where}: missing marker coordinates: {'; '.join(parts)}{also}; clean the export, "
-            "or read with fill_gaps=SECONDS to interpolate interior gaps up to that length"
-        )
-    filled = _fill_gaps(["time", *cols], table, t, lines_arr, fill_gaps, where) if missing.any() else []
-    xyz = table[:, 1:].reshape(len(rows), n_markers, 3)
+    signals = {col: xyz[:, m, a] for m in range(n_markers) for a, col in
+               enumerate(cols[3 * m: 3 * m + 3])}
+    gaps = point_gap_table(t, signals)
+    if gaps:
+        holed = list(dict.fromkeys(g["signal"] for g in gaps))
+        _note(warnings, where,
+              f"{len(gaps)} gap(s) (empty or NaN coordinates) in {len(holed)} marker(s): "
+              f"{', '.join(holed[:_FEW])}{' ...' if len(holed) > _FEW else ''}; kept as NaN "
+              "(see metadata['gaps']; --fill-gaps SECONDS, or read_trc(fill_gaps=SECONDS), fills short interior gaps)")
+    meta = {
+        "sample_rate": float(rate),
+        "time_base": tb.note,
+        "frame": PROJECT_FRAME,
+        "source_frame": TRC_FRAMES[fkey][0],
+        "units": dict(SI_UNITS),
+        "conversions": conversions,
+        "markers": dict(zip(markers, kp_names)),
+        "renamed_labels": [[i, old, new] for i, old, new in renamed],
+        "gaps": gaps,
+        "first_frame": first_frame,
+        "encoding": encoding,
+        "delimiter": DELIMITER_NAMES[delim],
+        "trc": header_info,
+    }
+    if mass is not None:
+        meta["mass"] = float(mass)
+    if warnings:
+        meta["warnings"] = warnings
+    trial = Trial(t, signals, metadata=meta, name=name or path.stem, source=where)
+    if fill_gaps is not None and gaps:
+        trial = trial.fill_gaps(fill_gaps)
+    return trial
 
-    # ---- plausibility of the stated units
-    step = np.linalg.norm(np.diff(xyz, axis=0), axis=-1) / dt[:, None]
-    speed = np.median(step, axis=0)
-    span = np.max(np.ptp(xyz, axis=0), axis=-1)
+
+def _check_frames(cells, lines, where, warnings) -> int | None:
+    """Frame# must count up by one; a jump is a dropped frame. Returns the first frame number."""
+    try:
+        frames = np.array([float(c) for c in cells])
+    except ValueError:
+        bad = next(i for i, c in enumerate(cells) if not _isfloat(c))
+        warnings.append(f"column Frame# is not numeric ({cells[bad]!r} on line {lines[bad]}); "
+                        "frame numbers were not checked")
+        return None
+    if not np.all(np.isfinite(frames)) or np.any(frames != np.round(frames)):
+        warnings.append("column Frame# has empty or non-integer cells; frame numbers were not "
+                        "checked")
+        return None
+    step = np.diff(frames)
+    bad = np.flatnonzero(step != 1)
+    if bad.size:
+        j = int(bad[0])
+        if step[j] > 1:
+            what = f"jumps from {int(frames[j])} to {int(frames[j + 1])} ({int(step[j]) - 1} frame(s) dropped)"
+        else:
+            what = f"goes from {int(frames[j])} to {int(frames[j + 1])} (not counting up)"
+        raise TrialFormatError(
+            f"{where}: column Frame# {what} between lines {lines[j]} and {lines[j + 1]} "
+            f"({bad.size} break(s) in total); frames must be consecutive: insert the missing "
+            "rows with empty coordinates (they become gaps)"
+        )
+    return int(frames[0])
+
+
+def _check_rate(t, cells, rate, rate_key, lines, where) -> None:
+    """Refuse a header rate that disagrees with the Time column beyond rounding (e.g. a wrong DataRate)."""
+    dt = np.diff(t)
+    if dt.size == 0 or not np.all(np.isfinite(dt)) or np.any(dt <= 0):
+        return  # the time-base check names the line
+    med = float(np.median(dt))
+    # The rate over the whole column (in sample periods, so a dropped frame does not bias it):
+    # its error is the printed rounding of the first and last time over the span, far smaller
+    # than that of one printed step.
+    periods = float(np.sum(np.maximum(np.rint(dt / med), 1.0)))
+    span = float(t[-1] - t[0])
+    actual = periods / span
+    tol_cells = printed_tolerance(cells)
+    tol = _RATE_TOL + float(tol_cells[0] + tol_cells[-1]) / span
+    if abs(actual - rate) > tol * rate:
+        raise TrialFormatError(
+            f"{where}: header {rate_key} {rate:g} Hz disagrees with column 'Time' "
+            f"({actual:.6g} Hz over {span:.6g} s, median step {med:.6g} s) by more than "
+            f"{_RATE_TOL:.0%} plus the printed precision; correct {rate_key} on line 3 or the times"
+        )
+
+
+def _check_plausible(xyz, period, markers, unit_text, where) -> None:
+    """Refuse positions that move or spread too much for the stated Units (NaN-aware)."""
+    with np.errstate(invalid="ignore"):
+        step = np.linalg.norm(np.diff(xyz, axis=0), axis=-1) / period
+    n_m = xyz.shape[1]
+    speed = np.zeros(n_m)
+    span = np.zeros(n_m)
+    for m in range(n_m):
+        s = step[:, m]
+        s = s[np.isfinite(s)]
+        speed[m] = float(np.median(s)) if s.size else 0.0
+        v = xyz[:, m, :]
+        ok = np.isfinite(v).all(axis=1)
+        span[m] = float(np.max(np.ptp(v[ok], axis=0))) if ok.sum() >= 2 else 0.0
     worst = int(np.argmax(np.maximum(speed / _MAX_SPEED, span / _MAX_SPAN)))
     if speed[worst] > _MAX_SPEED or span[worst] > _MAX_SPAN:
         raise UnitsError(
@@ -355,22 +495,3 @@ def read_trc(path: str | os.PathLike, *, mapping: Mapping[str, str] | None = Non
             f"{_MAX_SPAN:g} m); the values look like a smaller unit: correct Units on line 3 "
             "(e.g. mm)"
         )
-
-    signals = {col: xyz[:, m, a] for m in range(n_markers) for a, col in
-               enumerate(cols[3 * m: 3 * m + 3])}
-    meta = {
-        "sample_rate": actual,
-        "frame": PROJECT_FRAME,
-        "source_frame": TRC_FRAMES[fkey][0],
-        "units": dict(SI_UNITS),
-        "conversions": conversions,
-        "markers": dict(zip(markers, kp_names)),
-        "trc": header_info,
-    }
-    if mass is not None:
-        meta["mass"] = float(mass)
-    if filled:
-        meta["gap_filling"] = filled
-    if warnings:
-        meta["warnings"] = warnings
-    return Trial(t, signals, metadata=meta, name=name or path.stem, source=where)
