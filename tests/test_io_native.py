@@ -143,17 +143,40 @@ def test_too_few_rows(tmp_path):
         read_trial(p)
 
 
-def test_gaps_without_fill_are_listed(tmp_path):
+def test_gaps_are_kept_as_nan_and_tabulated(tmp_path):
     rows = regular_rows()
     rows[3][1] = ""
     rows[4][1] = "nan"
-    rows[10][2] = "inf"
+    rows[10][2] = "NaN"
     p = write_csv(tmp_path, rows, name="gap")
+    tr = read_trial(p)
+    assert np.isnan(tr["body_x"][[3, 4]]).all() and np.isnan(tr["body_y"][10])
+    assert np.isfinite(np.delete(tr["body_x"], [3, 4])).all()
+    # body_x/body_y are not a full x/y/z triple, so each is tabulated on its own
+    gaps = tr.metadata["gaps"]
+    assert [(g["signal"], g["samples"], g["where"]) for g in gaps] == [
+        ("body_x", 2, "interior"), ("body_y", 1, "interior")]
+    assert gaps[0]["t_start"] == pytest.approx(0.03) and gaps[0]["t_end"] == pytest.approx(0.04)
+    assert any("2 gap(s) kept as missing values" in w for w in tr.metadata["warnings"])
+
+
+def test_gaps_of_a_point_are_grouped(tmp_path):
+    rows = [[repr(i * DT), repr(2.0 * i * DT), "0.1", "1.0"] for i in range(20)]
+    rows[5][2] = ""  # y missing: the point 'body' is missing at that sample
+    p = write_csv(tmp_path, rows, header="time,body_x,body_y,body_z", name="pt")
+    (g,) = read_trial(p).metadata["gaps"]
+    assert g["signal"] == "body" and g["samples"] == 1 and g["t_start"] == pytest.approx(0.05)
+
+
+def test_infinite_values_are_refused(tmp_path):
+    rows = regular_rows()
+    rows[10][2] = "inf"
+    rows[12][2] = "-inf"
+    p = write_csv(tmp_path, rows, name="inf")
     with pytest.raises(TrialFormatError) as e:
         read_trial(p)
     msg = str(e.value)
-    assert "gap.csv" in msg and "'body_x' (lines 5, 6)" in msg and "'body_y' (line 12)" in msg
-    assert "fill_gaps" in msg
+    assert "inf.csv" in msg and "'body_y'" in msg and "lines 12, 14" in msg and "empty" in msg
 
 
 def test_gap_filling_is_exact_for_linear_signal(tmp_path):
@@ -164,28 +187,37 @@ def test_gap_filling_is_exact_for_linear_signal(tmp_path):
     tr = read_trial(p, fill_gaps=0.05)
     np.testing.assert_allclose(tr["body_x"], 3.0 * tr.time - 1.0, rtol=0, atol=1e-12)
     (rec,) = tr.metadata["gap_filling"]
-    assert rec["column"] == "body_x" and rec["samples"] == 3
+    assert rec["signal"] == "body_x" and rec["samples"] == 3 and rec["method"] == "linear"
     assert rec["t_start"] == pytest.approx(0.10) and rec["t_end"] == pytest.approx(0.12)
+    assert tr.metadata["gaps"] == [] and not tr.has_gaps
 
 
-def test_gap_filling_refuses_long_and_edge_gaps(tmp_path):
+def test_gap_filling_leaves_long_and_edge_gaps(tmp_path):
     rows = regular_rows(30)
     for i in range(10, 20):
         rows[i][1] = ""
-    p = write_csv(tmp_path, rows, name="long")
-    with pytest.raises(TrialFormatError) as e:
-        read_trial(p, fill_gaps=0.05)
-    msg = str(e.value)
-    assert "long.csv" in msg and "'body_x'" in msg and "lines 12-21" in msg
-    assert "0.1 to 0.19 s" in msg and "0.11 s long" in msg
-
-    rows = regular_rows(30)
     rows[0][2] = ""
-    p = write_csv(tmp_path, rows, name="edge")
-    with pytest.raises(TrialFormatError, match=r"edge.csv: column 'body_y': gap at the start.*lines 2-2"):
-        read_trial(p, fill_gaps=1.0)
+    rows[25][2] = ""
+    p = write_csv(tmp_path, rows, name="long")
+    tr = read_trial(p, fill_gaps=0.05)
+    # the 0.11 s interior gap is longer than 0.05 s and the edge gap cannot be bridged
+    assert np.isnan(tr["body_x"][10:20]).all() and np.isnan(tr["body_y"][0])
+    assert np.isfinite(tr["body_y"][25])  # the short interior gap was filled
+    left = {(g["signal"], g["where"]): g for g in tr.metadata["gaps"]}
+    assert set(left) == {("body_x", "interior"), ("body_y", "start")}
+    assert left[("body_x", "interior")]["duration"] == pytest.approx(0.11)
+    assert [r["signal"] for r in tr.metadata["gap_filling"]] == ["body_y"]
     with pytest.raises(ParameterError):
         read_trial(p, fill_gaps=-1.0)
+
+
+def test_contact_flag_gap_is_allowed(tmp_path):
+    rows = [[repr(i * DT), "1" if i < 5 else "0"] for i in range(10)]
+    rows[7][1] = ""
+    p = write_csv(tmp_path, rows, header="time,skate_l_contact", name="flaggap")
+    tr = read_trial(p)
+    assert np.isnan(tr["skate_l_contact"][7])
+    assert read_trial(p, fill_gaps=0.05)["skate_l_contact"][7] == 0.0
 
 
 def test_duplicate_and_backwards_time(tmp_path):
@@ -380,3 +412,67 @@ def test_atomic_output_dir_failure_leaves_nothing(tmp_path):
             raise RuntimeError("boom")
     assert os.listdir(tmp_path) == ["existing"]
     assert os.listdir(out) == ["summary.json"] and (out / "summary.json").read_text() == "old"
+
+
+# ------------------------------------------------------ force plates, spellings
+def test_force_plate_columns_have_their_own_kinds():
+    from skatesim.columns import unit_of
+    from skatesim.io.native import column_kind
+    for k in (1, 2, 12):
+        for a in "xyz":
+            assert (unit_of(f"plate{k}_force_{a}"), column_kind(f"plate{k}_force_{a}")) == ("N", "force")
+            assert (unit_of(f"plate{k}_cop_{a}"), column_kind(f"plate{k}_cop_{a}")) == ("m", "position")
+            assert (unit_of(f"plate{k}_moment_{a}"), column_kind(f"plate{k}_moment_{a}")) == ("N m", "moment")
+
+
+@pytest.mark.parametrize("spelling", ["N mm", "Nmm", "n.mm", "N*mm"])
+def test_moment_unit_spellings(tmp_path, spelling):
+    rows = [[repr(i * DT), repr(5000.0 * math.sin(i / 7))] for i in range(50)]
+    p = write_csv(tmp_path, rows, header="time,plate1_moment_x", name="mom",
+                  sidecar={"units": {"moment": spelling}})
+    tr = read_trial(p)
+    np.testing.assert_allclose(tr["plate1_moment_x"], [5.0 * math.sin(i / 7) for i in range(50)], atol=1e-12)
+    assert tr.metadata["units"]["moment"] == "N m"
+    back = read_trial(write_trial(tr, tmp_path / "w" / "mom.csv")[0])
+    np.testing.assert_array_equal(back["plate1_moment_x"], tr["plate1_moment_x"])
+
+
+def test_moment_in_N_mm_labelled_N_m(tmp_path):
+    rows = [[repr(i * DT), repr(300_000.0 * math.sin(i / 7))] for i in range(50)]
+    p = write_csv(tmp_path, rows, header="time,plate1_moment_x", name="mom", sidecar={"mass": 70})
+    with pytest.raises(UnitsError, match=r"'plate1_moment_x'.*\"N mm\""):
+        read_trial(p)
+
+
+def test_cop_in_mm_labelled_m(tmp_path):
+    rows = [[repr(i * DT), repr(100.0 + 300.0 * i / 50)] for i in range(50)]
+    p = write_csv(tmp_path, rows, header="time,plate1_cop_x", name="cop")
+    with pytest.raises(UnitsError, match=r"centre of pressure.*'mm' or 'cm'"):
+        read_trial(p)
+
+
+def test_plate_shear_force_is_not_checked_as_kN(tmp_path):
+    # a small shear force over 3 s is physical; only the vertical channel is checked
+    rows = [[repr(i * DT), repr(2.0 * math.sin(i / 9)), repr(700.0 + 50 * math.sin(i / 9))] for i in range(300)]
+    p = write_csv(tmp_path, rows, header="time,plate1_force_x,plate1_force_z", name="pl", sidecar={"mass": 70})
+    assert read_trial(p).n_samples == 300
+
+
+def test_speed_range_must_be_two_numbers(tmp_path):
+    p = write_csv(tmp_path, regular_rows(), name="sr", sidecar={"speed_range": [5]})
+    with pytest.raises(TrialFormatError, match="'speed_range' must be"):
+        read_trial(p)
+
+
+def test_steer_on_a_curve_is_not_taken_for_degrees(tmp_path):
+    # a quarter circle of radius 25 m at 10 m/s: the blade heading follows the path past 1 rad
+    n = 400
+    rows = []
+    for i in range(n):
+        phi = 10.0 * i * DT / 25.0
+        rows.append([repr(i * DT), repr(25 * math.sin(phi)), repr(25 * (1 - math.cos(phi))),
+                     repr(phi + 0.2 * math.sin(i / 10))])
+    p = write_csv(tmp_path, rows, header="time,body_x,body_y,skate_l_steer", name="curve",
+                  sidecar={"discipline": "speed_skating"})
+    tr = read_trial(p)
+    assert tr["skate_l_steer"].max() > 1.5

@@ -126,7 +126,7 @@ def test_check_keypoints_without_keypoint_columns():
         check_keypoints(tr)
 
 
-def test_native_reader_fills_short_keypoint_gaps_only_on_request(tmp_path):
+def test_native_reader_keeps_keypoint_gaps_and_fills_short_ones_on_request(tmp_path):
     t = np.arange(10) * 0.01
     x = 1.0 + 10.0 * t  # linear: interpolation reproduces it exactly
     rows = ["time,r_knee_x,r_knee_y,r_knee_z"]
@@ -135,10 +135,12 @@ def test_native_reader_fills_short_keypoint_gaps_only_on_request(tmp_path):
         rows.append(f"{ti!r},{xs},0.1,0.5")
     path = tmp_path / "kp.csv"
     path.write_text("\n".join(rows) + "\n")
-    with pytest.raises(TrialFormatError, match="r_knee_x"):
-        read_trial(path)
+    kept = read_trial(path)
+    assert np.isnan(kept["r_knee_x"][[4, 5]]).all()
+    (gap,) = kept.metadata["gaps"]
+    assert gap["signal"] == "r_knee" and gap["samples"] == 2 and gap["duration"] == pytest.approx(0.03)
     tr = read_trial(path, fill_gaps=0.05)
     np.testing.assert_allclose(keypoint_array(tr, ["r_knee"])[:, 0, 0], x, rtol=0, atol=1e-12)
-    assert tr.metadata["gap_filling"][0]["column"] == "r_knee_x"
-    with pytest.raises(TrialFormatError, match="longer than fill_gaps"):
-        read_trial(path, fill_gaps=0.02)
+    assert tr.metadata["gap_filling"][0]["signal"] == "r_knee_x"
+    # 0.03 s between the valid samples is longer than 0.02 s: the gap stays.
+    assert np.isnan(read_trial(path, fill_gaps=0.02)["r_knee_x"][[4, 5]]).all()

@@ -12,6 +12,8 @@ Examples
 --------
 >>> unit_of("skate_l_force_lateral"), unit_of("body_vx"), unit_of("skate_r_steer")
 ('N', 'm/s', 'rad')
+>>> unit_of("plate1_force_x"), unit_of("plate2_cop_y"), unit_of("plate1_moment_z")
+('N', 'm', 'N m')
 """
 
 from __future__ import annotations
@@ -22,6 +24,10 @@ __all__ = ["unit_of", "units_of", "with_units", "UNITLESS"]
 
 # (pattern on the whole name, unit); first match wins. Ordered from specific to general.
 _RULES = (
+    # Force-plate channels (skatesim.io.recording): named before the generic "_x" position rule.
+    (r"plate\d+_force_[xyz]", "N"),
+    (r"plate\d+_cop_[xyz]", "m"),
+    (r"plate\d+_moment_[xyz]", "N m"),
     (r"time|.*_time", "s"),
     (r".*(contact|active|stroke|side|complete|lifted|flag)(_[lr])?", "-"),
     (r".*_(ratio|fraction|r|pearson_r)", "-"),

@@ -15,17 +15,19 @@ from __future__ import annotations
 
 import csv
 import io as _io
-import json
 import math
 import os
+import re
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from skatesim.errors import ParameterError, TrialFormatError, UnitsError
+from skatesim.gaps import point_gap_table
 from skatesim.io.atomic import write_text_atomic
 from skatesim.io.jsonsafe import dumps
+from skatesim.io.textfile import DELIMITER_NAMES, decimal_comma_cells, read_json, read_text, sniff_delimiter, split_rows
 from skatesim.trial import Trial
 
 __all__ = [
@@ -40,8 +42,11 @@ __all__ = [
 #: Frame of all data inside skatesim (and of files written by :func:`write_trial`).
 PROJECT_FRAME = "x forward, y left, z up"
 
-#: Units of each quantity kind inside skatesim.
+#: Units of each quantity kind inside skatesim (written to every sidecar; a trial with
+#: moment columns also gets ``"moment": "N m"``, see :data:`_ALL_SI`).
 SI_UNITS = {"position": "m", "angle": "rad", "force": "N", "time": "s"}
+# Every kind a sidecar may name, with its SI unit.
+_ALL_SI = {**SI_UNITS, "moment": "N m"}
 
 #: Accepted units per quantity kind and their factor to SI.
 UNIT_FACTORS: dict[str, dict[str, float]] = {
@@ -49,6 +54,7 @@ UNIT_FACTORS: dict[str, dict[str, float]] = {
     "angle": {"rad": 1.0, "deg": math.pi / 180.0},
     "force": {"N": 1.0, "kN": 1000.0},
     "time": {"s": 1.0, "ms": 0.001},
+    "moment": {"N m": 1.0, "N mm": 0.001, "kN m": 1000.0},
 }
 
 # Plausibility limits (applied after conversion to SI).
@@ -62,14 +68,34 @@ _MANY_SAMPLES = 100  # ... for more than this many samples
 _RATE_TOL = 0.01  # relative disagreement allowed between sidecar sample_rate and time
 _FEW = 5  # how many lines to list in messages
 
+_G = 9.81  # m/s^2
+_MAX_BODY_WEIGHTS = 20.0  # peak force above this many body weights: the values look like N labelled kN
+_ASSUMED_MASS = 100.0  # kg, for the force and moment limits when the sidecar gives no mass
+_MAX_MOMENT_ARM = 1.0  # m, moment limit = _MAX_BODY_WEIGHTS body weights at this arm
+_MAX_COP_SPAN = 5.0  # m, range of a centre-of-pressure column (plates are under a metre)
+_MAX_STEER = 1.0  # rad, a steer this far off the path heading: degrees labelled rad
+_MIN_STEER_DEG = 0.5  # deg, a varying steer that never exceeds this is radians labelled deg
+_MIN_LEAN_DEG = 2.0  # deg, the same for lean (skating leans reach tens of degrees)
+_SEGMENT_RANGE = (0.1, 1.0)  # m, median limb-segment length between markers
+_SPEED_WINDOW = 0.2  # s, window of the forward-speed estimate (averages out marker noise)
+
+#: Forward speed range (m/s, median) implied by the sidecar "discipline"; "speed_range" overrides.
+DISCIPLINE_SPEEDS = {"speed skating": (2.0, 20.0), "ski skating": (1.0, 12.0)}
+
+# Points whose horizontal path is the athlete's forward motion, in order of preference.
+_PATH_POINTS = ("body", "com", "pelvis", "mid_hip", "true_com")
+# Marker pairs that are one limb segment; l_/r_ prefix or _l/_r suffix.
+_SEGMENTS = (("hip", "knee"), ("knee", "ankle"), ("shoulder", "elbow"), ("elbow", "wrist"))
+
 _FRAME_ALIASES = {"xforwardyleftzup", "xforwardytotheleftzup", "xforwardytotheathletesleftzup"}
 
-# Keys the reader computes; the writer does not store them.
-_READ_DIAGNOSTICS = ("conversions", "warnings")
+# Keys the reader computes; the writer does not store them (a re-read recomputes them).
+_READ_DIAGNOSTICS = ("conversions", "warnings", "gaps", "source_encoding", "source_delimiter",
+                     "source_decimal", "sidecar_encoding")
 
 
 #: Unit (from :func:`skatesim.columns.unit_of`) -> quantity kind whose units a reader converts.
-_KIND_OF_UNIT = {"s": "time", "m": "position", "rad": "angle", "N": "force"}
+_KIND_OF_UNIT = {"s": "time", "m": "position", "rad": "angle", "N": "force", "N m": "moment"}
 
 
 def column_kind(name: str) -> str | None:
@@ -83,16 +109,21 @@ def column_kind(name: str) -> str | None:
     Returns
     -------
     str or None
-        ``"time"``, ``"flag"`` (``_contact``), ``"force"`` (N), ``"angle"``
-        (rad: ``_steer``, ``_lean``, ``_angle``, segment Euler angles
-        ``_phi``/``_theta``/``_psi``, ``_roll``/``_pitch``), ``"position"``
-        (m: ``_x``, ``_y``, ``_z``, ``_extension``, ``_length``); ``None``
-        otherwise (read as-is, no unit conversion).
+        ``"time"``, ``"flag"`` (``_contact``), ``"force"`` (N: ``_normal``,
+        ``_lateral``, ``_force``, force-plate ``plate{k}_force_{x,y,z}``),
+        ``"moment"`` (N m: ``plate{k}_moment_{x,y,z}``, ``_moment``,
+        ``_torque``), ``"angle"`` (rad: ``_steer``, ``_lean``, ``_angle``,
+        segment Euler angles ``_phi``/``_theta``/``_psi``, ``_roll``/``_pitch``),
+        ``"position"`` (m: ``_x``, ``_y``, ``_z``, ``plate{k}_cop_{x,y,z}``,
+        ``_extension``, ``_length``); ``None`` otherwise (read as-is, no unit
+        conversion).
 
     Examples
     --------
     >>> [column_kind(c) for c in ("time", "body_x", "skate_l_lean", "skate_r_force_z", "lower_leg_psi")]
     ['time', 'position', 'angle', 'force', 'angle']
+    >>> [column_kind(c) for c in ("plate1_force_x", "plate2_cop_y", "plate1_moment_z")]
+    ['force', 'position', 'moment']
     """
     from ..columns import unit_of
 
@@ -135,9 +166,14 @@ def _positive(meta: dict, key: str, where: str) -> None:
         )
 
 
+def _unit_key(unit: str) -> str:
+    """Spelling-insensitive unit key: 'N m', 'Nm', 'N.m', 'n*m' -> 'nm'."""
+    return "".join(ch for ch in unit.lower() if ch.isalnum())
+
+
 def _parse_units(raw: Any, where: str) -> dict[str, str]:
     """Validate the sidecar 'units' dict; return canonical unit per kind."""
-    units = dict(SI_UNITS)
+    units = dict(_ALL_SI)
     if raw is None:
         return units
     if not isinstance(raw, dict):
@@ -154,7 +190,7 @@ def _parse_units(raw: Any, where: str) -> dict[str, str]:
         accepted = UNIT_FACTORS[kind]
         canon = None
         if isinstance(unit, str):
-            canon = {u.lower(): u for u in accepted}.get(unit.strip().lower())
+            canon = {_unit_key(u): u for u in accepted}.get(_unit_key(unit))
         if canon is None:
             raise UnitsError(
                 f"{where}: unknown {kind} unit {unit!r} in 'units'; "
@@ -164,6 +200,32 @@ def _parse_units(raw: Any, where: str) -> dict[str, str]:
     return units
 
 
+def _speed_range(meta: dict, where: str) -> tuple[tuple[float, float] | None, str]:
+    """Forward-speed range to check (m/s) and where it comes from; None: no check."""
+    if "speed_range" in meta:
+        r = meta["speed_range"]
+        if r is None:
+            return None, ""
+        ok = (isinstance(r, list) and len(r) == 2
+              and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in r)
+              and 0 <= r[0] < r[1])
+        if not ok:
+            raise TrialFormatError(
+                f"{where}: 'speed_range' must be [LOW, HIGH] in m/s with 0 <= LOW < HIGH "
+                f"(or null to skip the forward-speed check), got {r!r}"
+            )
+        return (float(r[0]), float(r[1])), f"sidecar speed_range {r[0]:g}-{r[1]:g} m/s"
+    disc = meta.get("discipline")
+    if not isinstance(disc, str):
+        return None, ""
+    norm = " ".join(disc.lower().replace("_", " ").replace("-", " ").split())
+    for key in ("ski skating", "speed skating"):
+        if key in norm or (key == "ski skating" and "ski" in norm and "skat" in norm):
+            lo, hi = DISCIPLINE_SPEEDS[key]
+            return (lo, hi), f"discipline {disc!r} ({lo:g}-{hi:g} m/s)"
+    return None, ""
+
+
 def _read_sidecar(json_path: Path, csv_path: Path) -> tuple[dict, dict[str, str], list[str]]:
     warnings: list[str] = []
     if not json_path.exists():
@@ -171,21 +233,15 @@ def _read_sidecar(json_path: Path, csv_path: Path) -> tuple[dict, dict[str, str]
             f"no sidecar {json_path.name} next to {csv_path.name}; SI units assumed "
             "(m, rad, N, s), frame x forward, y left, z up, no mass or height known"
         )
-        return {}, dict(SI_UNITS), warnings
+        return {}, dict(_ALL_SI), warnings
     where = str(json_path)
-    text = json_path.read_text(encoding="utf-8-sig")
-    try:
-        meta = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise TrialFormatError(
-            f"{where}: not valid JSON at line {exc.lineno}, column {exc.colno}: {exc.msg}; "
-            "fix the sidecar (or delete it to read the CSV with SI units assumed)"
-        ) from None
+    meta, enc = read_json(json_path, hint="or delete it to read the CSV with SI units assumed")
     if not isinstance(meta, dict):
         raise TrialFormatError(
             f"{where}: the sidecar must be a JSON object ({{...}}) of metadata keys, "
             f"got a {type(meta).__name__}"
         )
+    meta = dict(meta)
     for key in ("mass", "height", "sample_rate"):
         _positive(meta, key, where)
     frame = meta.get("frame")
@@ -198,48 +254,69 @@ def _read_sidecar(json_path: Path, csv_path: Path) -> tuple[dict, dict[str, str]
                 "y to the athlete's left, z up and set \"frame\" accordingly"
             )
     units = _parse_units(meta.get("units"), where)
+    _speed_range(meta, where)  # validate early
     old = meta.get("warnings")
     if isinstance(old, list):
         warnings = [str(w) for w in old] + warnings
+    if enc not in ("utf-8", "utf-8-sig"):
+        warnings.append(f"sidecar {json_path.name} is {enc} text, not UTF-8: read as such")
+    meta["sidecar_encoding"] = enc
     return meta, units, warnings
 
 
 # ------------------------------------------------------------------------- CSV
-def _read_table(csv_path: Path) -> tuple[list[str], np.ndarray, np.ndarray]:
-    """Parse the CSV into header, (N, C) float array (NaN for gaps), (N,) line numbers."""
+def _read_table(csv_path: Path) -> tuple[list[str], np.ndarray, np.ndarray, dict]:
+    """Parse the CSV into header, (N, C) float array (NaN for gaps), (N,) line numbers, format.
+
+    The format dict holds ``encoding``, ``delimiter`` (name) and ``decimal``.
+    """
     where = str(csv_path)
-    text = csv_path.read_text(encoding="utf-8-sig")
+    text, encoding = read_text(csv_path, what="a CSV table")
     if not text.strip():
         raise TrialFormatError(
             f"{where}: the file is empty; a trial file needs a header line starting "
             "with 'time' and at least 2 data rows"
         )
-    reader = csv.reader(_io.StringIO(text, newline=""))
-    header: list[str] | None = None
+    lines_all = text.splitlines()
+    delimiter = None
+    first = next(i for i, ln in enumerate(lines_all) if ln.strip())
+    m = lines_all[first].lstrip(" ").rstrip("\r ")
+    if m.lower().startswith("sep=") and len(m) <= 5:
+        # Excel's "sep=;" first line names the delimiter; keep line numbers by blanking it.
+        delimiter = m[4:] or ","
+        lines_all[first] = ""
+        text = "\n".join(lines_all)
+        first = next((i for i, ln in enumerate(lines_all) if ln.strip()), None)
+        if first is None:
+            raise TrialFormatError(f"{where}: the file has only a 'sep=' line; a trial file needs "
+                                   "a header line starting with 'time' and at least 2 data rows")
+    if delimiter is None:
+        delimiter = sniff_delimiter(lines_all[first])
+    if delimiter not in DELIMITER_NAMES:
+        raise TrialFormatError(
+            f"{where}: 'sep={delimiter}' names an unsupported delimiter; use comma, semicolon or tab"
+        )
+    dname = DELIMITER_NAMES[delimiter]
+    rows_iter = split_rows(text, delimiter, where)
+    header_line, header = next(rows_iter)
+    header = [c.strip() for c in header]
     rows: list[list[str]] = []
     lines: list[int] = []
-    for row in reader:
-        if not row or (len(row) == 1 and not row[0].strip()):
-            continue  # blank line
-        if header is None and all(not c.strip() for c in row):
-            continue  # blank line before the header
-        if header is None:
-            header = [c.strip() for c in row]
-            header_line = reader.line_num
-            continue
+    for number, row in rows_iter:
+        if all(not c.strip() for c in row):
+            continue  # a row of empty cells (spreadsheets write ';;;')
         if len(row) != len(header):
+            hint = ""
+            if delimiter == "," and len(row) > len(header):
+                hint = ("; a decimal comma in a comma-delimited file splits numbers: export with "
+                        "'.' as decimal mark or with ';' as delimiter")
             raise TrialFormatError(
-                f"{where}: line {reader.line_num} has {len(row)} cells but the header "
-                f"(line {header_line}) has {len(header)} columns; every row needs one "
-                "value per column (leave a cell empty for a missing value)"
+                f"{where}: line {number} has {len(row)} cells but the header "
+                f"(line {header_line}) has {len(header)} columns ({dname}-delimited file); every "
+                f"row needs one value per column (leave a cell empty for a missing value){hint}"
             )
         rows.append(row)
-        lines.append(reader.line_num)
-    if header is None:
-        raise TrialFormatError(
-            f"{where}: the file has no header; a trial file needs a header line starting "
-            "with 'time' and at least 2 data rows"
-        )
+        lines.append(number)
     if header[0] != "time":
         hint = (
             "move the 'time' column to the front"
@@ -257,91 +334,40 @@ def _read_table(csv_path: Path) -> tuple[list[str], np.ndarray, np.ndarray]:
                 "give every column a name"
             )
         if name in header[:j]:
-            first = header.index(name) + 1
+            first_j = header.index(name) + 1
             raise TrialFormatError(
                 f"{where}: line {header_line} (header): duplicate column name {name!r} "
-                f"(columns {first} and {j + 1}); rename or remove one of them"
+                f"(columns {first_j} and {j + 1}); rename or remove one of them"
             )
     if len(rows) < 2:
         raise TrialFormatError(
             f"{where}: {len(rows)} data row(s) after the header; a trial needs at least 2"
         )
+    comma = decimal_comma_cells(zip(lines, rows), delimiter, where)
     data = np.empty((len(rows), len(header)), dtype=np.float64)
     for j, name in enumerate(header):
-        col = [r[j] if r[j].strip() else "nan" for r in rows]
+        col = [r[j].strip() or "nan" for r in rows]
+        if comma:
+            col = [c.replace(",", ".") for c in col]
         try:
             data[:, j] = np.array(col, dtype=np.float64)
         except ValueError:
-            data[:, j] = [_cell(c, name, lines[i], where) for i, c in enumerate(col)]
-    return header, data, np.asarray(lines, dtype=np.int64)
+            data[:, j] = [_cell(c, rows[i][j], name, lines[i], where, dname, comma)
+                          for i, c in enumerate(col)]
+    fmt = {"encoding": encoding, "delimiter": dname, "decimal": "," if comma else "."}
+    return header, data, np.asarray(lines, dtype=np.int64), fmt
 
 
-def _cell(text: str, column: str, line: int, where: str) -> float:
+def _cell(text: str, raw: str, column: str, line: int, where: str, dname: str, comma: bool) -> float:
     try:
         return float(text)
     except ValueError:
+        mark = "','" if comma else "'.'"
         raise TrialFormatError(
-            f"{where}: column {column!r}, line {line}: {text.strip()!r} is not a number; "
-            "write plain decimal numbers with '.' as decimal separator "
-            "(leave the cell empty for a missing value)"
+            f"{where}: column {column!r}, line {line}: {raw.strip()!r} is not a number; "
+            f"write plain decimal numbers ({dname}-delimited file, {mark} as decimal mark; "
+            "leave the cell empty for a missing value)"
         ) from None
-
-
-# ------------------------------------------------------------------------ gaps
-def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
-    """(start, stop) index pairs (stop exclusive) of True runs in `mask`."""
-    d = np.diff(np.concatenate(([0], mask.astype(np.int8), [0])))
-    return list(zip(np.flatnonzero(d == 1).tolist(), np.flatnonzero(d == -1).tolist()))
-
-
-def _fill_gaps(header, data, t, lines, fill_gaps, where) -> list[dict]:
-    bad = ~np.isfinite(data[:, 1:])
-    cols = [j for j in range(bad.shape[1]) if bad[:, j].any()]
-    if not cols:
-        return []
-    if fill_gaps is None:
-        parts = [
-            f"{header[j + 1]!r} ({_lines(lines, np.flatnonzero(bad[:, j]))})" for j in cols
-        ]
-        raise TrialFormatError(
-            f"{where}: missing or non-finite values (empty, NaN or inf) in column(s) "
-            f"{'; '.join(parts)}; re-export without gaps, or read with "
-            "fill_gaps=SECONDS to interpolate interior gaps up to that length"
-        )
-    filled = []
-    n = len(t)
-    for j in cols:
-        name = header[j + 1]
-        v = data[:, j + 1]
-        for a, b in _runs(bad[:, j]):
-            span = f"t = {t[a]:.6g} to {t[b - 1]:.6g} s (lines {lines[a]}-{lines[b - 1]}, {b - a} samples)"
-            if a == 0 or b == n:
-                edge = "start" if a == 0 else "end"
-                raise TrialFormatError(
-                    f"{where}: column {name!r}: gap at the {edge} of the trial, {span}; "
-                    "gaps at the start or end cannot be interpolated: trim those rows "
-                    "(or drop the column)"
-                )
-            length = t[b] - t[a - 1]
-            if length > fill_gaps * (1 + 1e-9):
-                raise TrialFormatError(
-                    f"{where}: column {name!r}: gap {span} is {length:.6g} s long "
-                    f"(between the valid samples at lines {lines[a - 1]} and {lines[b]}), "
-                    f"longer than fill_gaps={fill_gaps:g} s; raise fill_gaps if "
-                    "interpolating that long is acceptable, or trim the trial"
-                )
-            if column_kind(name) == "flag" and v[a - 1] != v[b]:
-                raise TrialFormatError(
-                    f"{where}: column {name!r}: contact flag changes inside the gap {span}; "
-                    "a flag gap is filled only when the flag is the same on both sides"
-                )
-            filled.append(
-                {"column": name, "t_start": float(t[a]), "t_end": float(t[b - 1]),
-                 "samples": int(b - a)}
-            )
-        good = np.isfinite(v)
-        v[~good] = np.interp(t[~good], t[good], v[good])
-    return filled
 
 
 # ------------------------------------------------------------------------ time
@@ -429,11 +455,62 @@ def check_time_base(t, lines, *, where: str, max_jitter: float, time_unit: str =
 
 
 # ---------------------------------------------------------------- plausibility
-def _plausibility(name, kind, v, t, units, meta, where) -> None:
+def _finite(v: np.ndarray) -> np.ndarray:
+    return v[np.isfinite(v)]
+
+
+def _better_unit(kind: str, unit: str, value: float, lo: float, hi: float) -> tuple[str, float] | None:
+    """The accepted unit of `kind` that would bring `value` (computed as if in `unit`) into [lo, hi].
+
+    When several do, the one closest to the middle of the range (on a log scale) wins.
+    """
+    factors = UNIT_FACTORS[kind]
+    best = None
+    for cand, f in factors.items():
+        if cand == unit or value <= 0:
+            continue
+        v = value * f / factors[unit]
+        if lo <= v <= hi:
+            mid = math.sqrt(lo * hi) if lo > 0 else hi / 2
+            score = abs(math.log(v / mid))
+            if best is None or score < best[0]:
+                best = (score, cand, v)
+    return None if best is None else (best[1], best[2])
+
+
+def _is_plate(name: str, quantity: str) -> bool:
+    return re.fullmatch(rf"plate\d+_{quantity}_[xyz]", name) is not None
+
+
+def _mass(meta: dict) -> tuple[float, str]:
+    m = meta.get("mass")
+    if m is None:
+        return _ASSUMED_MASS, f" (no mass in the sidecar: {_ASSUMED_MASS:g} kg assumed)"
+    return float(m), ""
+
+
+def _plausibility(name, kind, v, raw, t, units, meta, where) -> None:
+    """Per-column checks that the values fit the units they are labelled with (SI `v`, file `raw`)."""
     unit = units.get(kind)
-    if kind == "position":
-        span = float(np.max(v) - np.min(v))
-        speed = float(np.median(np.abs(np.diff(v)) / np.diff(t)))
+    fv = _finite(v)
+    if fv.size < 2:
+        return
+    if kind == "position" and _is_plate(name, "cop"):
+        span = float(np.max(fv) - np.min(fv))
+        if span > _MAX_COP_SPAN:
+            smaller = {"m": "'mm' or 'cm'", "cm": "'mm'"}.get(unit)
+            fix = (f'set "units": {{"position": {smaller}}} in the sidecar'
+                   if smaller else "check the data")
+            raise UnitsError(
+                f"{where}: column {name!r} (centre of pressure, labelled {unit!r}) spans "
+                f"{span:.4g} m, more than a force plate ({_MAX_COP_SPAN:g} m); the values look "
+                f"like smaller units: {fix}"
+            )
+    elif kind == "position":
+        span = float(np.max(fv) - np.min(fv))
+        steps = np.abs(np.diff(v)) / np.diff(t)
+        steps = _finite(steps)
+        speed = float(np.median(steps)) if steps.size else 0.0
         if speed > _MAX_SPEED or span > _MAX_SPAN:
             smaller = {"m": "'mm' or 'cm'", "cm": "'mm'"}.get(unit)
             fix = (f'set "units": {{"position": {smaller}}} in the sidecar'
@@ -444,7 +521,7 @@ def _plausibility(name, kind, v, t, units, meta, where) -> None:
                 f"{_MAX_SPAN:g} m); the values look like smaller units: {fix}"
             )
     elif kind == "angle":
-        peak = float(np.max(np.abs(v)))
+        peak = float(np.max(np.abs(fv)))
         if peak > _MAX_ANGLE:
             fix = ('set "units": {"angle": "deg"} in the sidecar' if unit == "rad"
                    else "check the data")
@@ -453,13 +530,143 @@ def _plausibility(name, kind, v, t, units, meta, where) -> None:
                 f"{peak:.4g} rad > 2*pi; the values look like degrees: {fix} "
                 "(if the angle is unwrapped over several turns, wrap it to (-pi, pi])"
             )
-    elif kind == "force" and unit == "N" and meta.get("mass") is not None:
-        peak = float(np.max(np.abs(v)))
-        if 0.0 < peak < _MIN_FORCE and t[-1] - t[0] >= _LONG_TRIAL:
+        limit = {"_steer": _MIN_STEER_DEG, "_lean": _MIN_LEAN_DEG}.get(name[name.rfind("_"):])
+        fraw = _finite(raw)
+        if unit == "deg" and limit is not None and np.ptp(fraw) > 0:
+            peak_deg = float(np.max(np.abs(fraw)))
+            if peak_deg < limit:
+                raise UnitsError(
+                    f"{where}: column {name!r} (angle, labelled 'deg') varies but never exceeds "
+                    f"{peak_deg:.3g} deg (a skating {name[name.rfind('_') + 1:]} reaches more "
+                    f"than {limit:g} deg); the values look like radians: set "
+                    '"units": {"angle": "rad"} in the sidecar'
+                )
+    elif kind == "force":
+        peak = float(np.max(np.abs(fv)))
+        mass, assumed = _mass(meta)
+        bw = peak / (mass * _G)
+        if bw > _MAX_BODY_WEIGHTS:
+            fix = ('the values look like newtons: set "units": {"force": "N"} in the sidecar'
+                   if unit == "kN" else "check the data (and the sidecar mass)")
             raise UnitsError(
-                f"{where}: column {name!r} (force, labelled 'N') never exceeds "
-                f"{peak:.4g} N over {t[-1] - t[0]:.3g} s for an athlete of {meta['mass']:g} kg; "
-                'the values look like kilonewtons: set "units": {"force": "kN"} in the sidecar'
+                f"{where}: column {name!r} (force, labelled {unit!r}) peaks at {peak:.4g} N = "
+                f"{bw:.3g} body weights of {mass:g} kg{assumed} (limit {_MAX_BODY_WEIGHTS:g}); {fix}"
+            )
+        vertical = not _is_plate(name, "force") or name.endswith("_z")
+        if unit == "N" and meta.get("mass") is not None and vertical:
+            if 0.0 < peak < _MIN_FORCE and t[-1] - t[0] >= _LONG_TRIAL:
+                raise UnitsError(
+                    f"{where}: column {name!r} (force, labelled 'N') never exceeds "
+                    f"{peak:.4g} N over {t[-1] - t[0]:.3g} s for an athlete of {meta['mass']:g} kg; "
+                    'the values look like kilonewtons: set "units": {"force": "kN"} in the sidecar'
+                )
+    elif kind == "moment":
+        peak = float(np.max(np.abs(fv)))
+        mass, assumed = _mass(meta)
+        limit = _MAX_BODY_WEIGHTS * mass * _G * _MAX_MOMENT_ARM
+        if peak > limit:
+            fix = ('the values look like N mm: set "units": {"moment": "N mm"} in the sidecar'
+                   if unit != "N mm" else "check the data")
+            raise UnitsError(
+                f"{where}: column {name!r} (moment, labelled {unit!r}) peaks at {peak:.4g} N m, "
+                f"more than {_MAX_BODY_WEIGHTS:g} body weights of {mass:g} kg{assumed} at "
+                f"{_MAX_MOMENT_ARM:g} m ({limit:.4g} N m); {fix}"
+            )
+
+
+def _path(signals: dict, t: np.ndarray):
+    """(point, speed, heading) of the athlete's path over short windows, or None.
+
+    speed : ndarray, m/s, forward (x) displacement over ~_SPEED_WINDOW divided by its
+    duration: averaging over a window keeps marker noise from inflating a slow speed, and
+    the lateral sway of a skater (or of a slide board) is not forward motion.
+    heading : ndarray, rad, direction of the horizontal displacement from +x, where the
+    point moves faster than 0.5 m/s horizontally.
+    """
+    for p in _PATH_POINTS:
+        if f"{p}_x" in signals:
+            break
+    else:
+        return None
+    x = signals[f"{p}_x"]
+    y = signals.get(f"{p}_y", np.zeros_like(x))
+    dt = float(np.median(np.diff(t)))
+    k = max(1, int(round(_SPEED_WINDOW / dt)))
+    if len(t) <= k:
+        k = len(t) - 1
+    dx, dy, dtk = x[k:] - x[:-k], y[k:] - y[:-k], t[k:] - t[:-k]
+    speed = np.abs(dx) / dtk
+    moving = np.hypot(dx, dy) / dtk > 0.5  # m/s: where the heading means something
+    heading = np.arctan2(dy, dx)
+    ok = np.isfinite(speed) & np.isfinite(heading)
+    if not ok.any():
+        return None
+    return p, speed[ok], heading[ok & moving]
+
+
+def _trial_plausibility(signals: dict, raw: dict, t: np.ndarray, units: dict, meta: dict,
+                        where: str) -> None:
+    """Checks across columns: forward speed for the discipline, steer on a straight path, segment lengths."""
+    unit = units["position"]
+    path = _path(signals, t)
+    rng, source = _speed_range(meta, where)
+    if path is not None and rng is not None:
+        point, speed, _ = path
+        s = float(np.median(speed))
+        lo, hi = rng
+        if not lo <= s <= hi:
+            better = _better_unit("position", unit, s, lo, hi)
+            if better:
+                fix = (f"in {better[0]!r} it would be {better[1]:.3g} m/s: set "
+                       f'"units": {{"position": "{better[0]}"}} in the sidecar')
+            else:
+                still = " (the trial looks stationary)" if s < 0.2 * lo else ""
+                fix = f"no accepted position unit brings it into range{still}: check the data and 'discipline'"
+            raise UnitsError(
+                f"{where}: median forward speed of {point!r} is {s:.3g} m/s with positions "
+                f"labelled {unit!r}, outside the range of the {source}; {fix}; for a treadmill or "
+                'unusual trial set "speed_range": [LOW, HIGH] (m/s) or null in the sidecar'
+            )
+    if path is not None and units["angle"] == "rad":
+        point, _, heading = path
+        # Steer is measured from +x; a blade is never more than ~1 rad off the direction of travel.
+        travel = float(np.max(np.abs(heading))) if heading.size else 0.0
+        for name, v in signals.items():
+            if not name.endswith("_steer"):
+                continue
+            fv = _finite(v)
+            peak = float(np.max(np.abs(fv))) if fv.size else 0.0
+            if peak - travel > _MAX_STEER:
+                raise UnitsError(
+                    f"{where}: column {name!r} (steer, labelled 'rad') reaches |value| = {peak:.3g} "
+                    f"rad while the path of {point!r} heads at most {travel:.2g} rad from +x; a blade "
+                    f"more than {_MAX_STEER:g} rad off the direction of travel is implausible: the "
+                    'values look like degrees: set "units": {"angle": "deg"} in the sidecar'
+                )
+    lengths = []
+    names = []
+    for a, b in _SEGMENTS:
+        for pa, pb in ((f"{s}_{a}", f"{s}_{b}") for s in "lr"):
+            for qa, qb in ((pa, pb), (pa[2:] + "_" + pa[0], pb[2:] + "_" + pb[0])):
+                cols = [f"{q}_{c}" for q in (qa, qb) for c in "xyz"]
+                if all(c in signals for c in cols):
+                    d = np.sqrt(sum((signals[f"{qa}_{c}"] - signals[f"{qb}_{c}"]) ** 2 for c in "xyz"))
+                    d = _finite(d)
+                    if d.size:
+                        lengths.append(float(np.median(d)))
+                        names.append(f"{qa}-{qb}")
+    if lengths:
+        med = float(np.median(lengths))
+        lo, hi = _SEGMENT_RANGE
+        if not lo <= med <= hi:
+            better = _better_unit("position", unit, med, lo, hi)
+            fix = (f"in {better[0]!r} it would be {better[1]:.3g} m: set "
+                   f'"units": {{"position": "{better[0]}"}} in the sidecar' if better
+                   else "no accepted position unit brings it into range: check the marker names and data")
+            raise UnitsError(
+                f"{where}: the median length of the limb segments between markers "
+                f"({', '.join(names[:4])}{', ...' if len(names) > 4 else ''}) is {med:.3g} m with "
+                f"positions labelled {unit!r}, outside {lo:g}-{hi:g} m; {fix}"
             )
 
 
@@ -468,14 +675,21 @@ def read_trial(path: str | os.PathLike, *, fill_gaps: float | None = None,
                max_jitter: float = 0.01) -> Trial:
     """Read a native trial (``NAME.csv`` + optional ``NAME.json``), validated, in SI.
 
+    The CSV may be UTF-8 (with or without BOM), UTF-16 or cp1252/Latin-1 text,
+    comma-, semicolon- or tab-delimited (detected from the header line; an
+    Excel ``sep=;`` first line is honoured), with decimal commas when the
+    delimiter is ``;`` or tab. Empty cells and ``NaN`` are kept as gaps (NaN);
+    ``inf`` is refused.
+
     Parameters
     ----------
     path : path-like
         The CSV file (``NAME.csv``); ``NAME`` or ``NAME.json`` are accepted too.
     fill_gaps : float, optional
-        Longest interior gap, in seconds, to fill by linear interpolation. A gap's
-        length is the time between the valid samples on either side of it. Without
-        it any empty/NaN/inf cell is an error.
+        Longest interior gap, in seconds, to fill by linear interpolation
+        (:meth:`Trial.fill_gaps`). A gap's length is the time between the valid
+        samples on either side of it; longer gaps and gaps at the start or end
+        stay NaN.
     max_jitter : float, default 0.01
         Largest allowed relative deviation of any time step from the median step.
 
@@ -484,52 +698,65 @@ def read_trial(path: str | os.PathLike, *, fill_gaps: float | None = None,
     Trial
         ``name`` is the file stem, ``source`` the CSV path. ``metadata`` holds the
         sidecar keys, with ``units`` set to SI, ``conversions`` (list of str, one per
-        converted quantity kind), ``gap_filling`` (list of dicts ``column``,
-        ``t_start``, ``t_end``, ``samples``; only if something was filled) and
-        ``warnings`` (list of str; only if any).
+        converted quantity kind), ``source_encoding``, ``source_delimiter``
+        (``"comma"``, ``"semicolon"``, ``"tab"``), ``source_decimal`` (``"."`` or
+        ``","``), ``sidecar_encoding`` (with a sidecar), ``gaps`` (the gaps left,
+        rows of :func:`skatesim.gaps.point_gap_table`), ``gap_filling`` (only if
+        something was filled) and ``warnings`` (list of str; only if any).
 
     Raises
     ------
     TrialFormatError
-        Missing/empty/malformed file, bad header, non-numeric cell, gaps, bad time
-        column, invalid sidecar (message names file, column and line).
+        Missing/empty/binary/malformed file, bad header, non-numeric or infinite
+        cell, bad time column, invalid sidecar (message names file, column and line).
     UnitsError
-        Unknown unit in the sidecar, or values implausible for their units.
+        Unknown unit in the sidecar, or values implausible for their units (the
+        message names the sidecar setting that fixes it).
     ParameterError
         Invalid `fill_gaps` or `max_jitter`.
     """
-    if fill_gaps is not None and not (math.isfinite(fill_gaps) and fill_gaps > 0):
+    if fill_gaps is not None and not (isinstance(fill_gaps, (int, float)) and math.isfinite(fill_gaps)
+                                      and fill_gaps > 0):
         raise ParameterError(f"fill_gaps must be a positive number of seconds, got {fill_gaps!r}")
     if not (math.isfinite(max_jitter) and max_jitter >= 0):
         raise ParameterError(f"max_jitter must be a non-negative fraction, got {max_jitter!r}")
     csv_path, json_path = _resolve(path)
     where = str(csv_path)
     if not csv_path.is_file():
+        what = "is a folder, not a trial file" if csv_path.is_dir() else "trial file not found"
         raise TrialFormatError(
-            f"{where}: trial file not found; give the path of an existing NAME.csv "
+            f"{where}: {what}; give the path of an existing NAME.csv "
             "(its metadata is read from NAME.json beside it)"
         )
     meta, units, warnings = _read_sidecar(json_path, csv_path)
-    header, data, lines = _read_table(csv_path)
+    header, data, lines, fmt = _read_table(csv_path)
 
     t = data[:, 0] * UNIT_FACTORS["time"][units["time"]]
     check_time_base(t, lines, where=where, max_jitter=max_jitter, time_unit=units["time"],
                     sample_rate=meta.get("sample_rate"))
-    filled = _fill_gaps(header, data, t, lines, fill_gaps, where)
+    for j, name in enumerate(header[1:], start=1):
+        inf = np.flatnonzero(np.isinf(data[:, j]))
+        if inf.size:
+            raise TrialFormatError(
+                f"{where}: column {name!r}: infinite value at {_lines(lines, inf)}; leave the cell "
+                "empty (or write NaN) for a missing value, which is read as a gap"
+            )
 
     conversions: list[str] = []
     for kind, unit in units.items():
         factor = UNIT_FACTORS[kind][unit]
         if factor != 1.0 and (kind == "time" or any(column_kind(c) == kind for c in header)):
-            conversions.append(f"{kind}: {unit} -> {SI_UNITS[kind]} (x {factor:.10g})")
+            conversions.append(f"{kind}: {unit} -> {_ALL_SI[kind]} (x {factor:.10g})")
 
     signals: dict[str, np.ndarray] = {}
+    raw: dict[str, np.ndarray] = {}
     unknown = []
     for j, name in enumerate(header[1:], start=1):
         kind = column_kind(name)
         v = data[:, j]
+        raw[name] = v
         if kind == "flag":
-            wrong = np.flatnonzero((v != 0) & (v != 1))
+            wrong = np.flatnonzero(np.isfinite(v) & (v != 0) & (v != 1))
             if wrong.size:
                 raise TrialFormatError(
                     f"{where}: column {name!r} is a contact flag and must be 0 or 1, "
@@ -538,27 +765,50 @@ def read_trial(path: str | os.PathLike, *, fill_gaps: float | None = None,
                 )
         elif kind in UNIT_FACTORS:
             v = v * UNIT_FACTORS[kind][units[kind]]
-            _plausibility(name, kind, v, t, units, meta, where)
+            _plausibility(name, kind, v, raw[name], t, units, meta, where)
         else:
             unknown.append(name)
         signals[name] = v
+    _trial_plausibility(signals, raw, t, units, meta, where)
     if unknown:
         warnings.append(
             f"column(s) {', '.join(unknown)} have no recognised name suffix "
-            "(_x/_y/_z, _steer/_lean/_angle, _normal/_lateral/_force, _contact); "
-            "read as-is without unit conversion"
+            "(_x/_y/_z, _steer/_lean/_angle, _normal/_lateral/_force, plate{k}_force/_cop/_moment, "
+            "_contact); read as-is without unit conversion"
         )
+    if fmt["delimiter"] != "comma" or fmt["decimal"] == ",":
+        commas = " with decimal commas" if fmt["decimal"] == "," else ""
+        warnings.append(f"{fmt['delimiter']}-delimited file{commas}: read as such")
+    if fmt["encoding"] not in ("utf-8", "utf-8-sig"):
+        warnings.append(f"{csv_path.name} is {fmt['encoding']} text, not UTF-8: read as such")
 
     meta = dict(meta)
     meta["units"] = dict(SI_UNITS)
+    if any(column_kind(c) == "moment" for c in header):
+        meta["units"]["moment"] = _ALL_SI["moment"]
     meta["conversions"] = conversions
-    if filled:
-        meta["gap_filling"] = filled
+    meta["source_encoding"] = fmt["encoding"]
+    meta["source_delimiter"] = fmt["delimiter"]
+    meta["source_decimal"] = fmt["decimal"]
+    meta.pop("gaps", None)
+    meta.pop("warnings", None)
+    trial = Trial(t, signals, metadata=meta, name=csv_path.stem, source=where)
+    if fill_gaps is not None:
+        trial = trial.fill_gaps(fill_gaps)
+    gaps = point_gap_table(trial.time, trial.signals)
+    extra: dict[str, Any] = {"gaps": gaps}
+    if gaps:
+        holed = list(dict.fromkeys(g["signal"] for g in gaps))
+        more = f", ... ({len(holed)} in total)" if len(holed) > _FEW else ""
+        filled = f" after filling gaps up to {fill_gaps:g} s" if fill_gaps is not None else ""
+        warnings.append(
+            f"{len(gaps)} gap(s) kept as missing values (NaN){filled} in {', '.join(holed[:_FEW])}{more} "
+            "(metadata 'gaps'); a model refuses gaps in the signals it needs: fill short ones "
+            "with fill_gaps=SECONDS or analyse a window without them"
+        )
     if warnings:
-        meta["warnings"] = warnings
-    else:
-        meta.pop("warnings", None)
-    return Trial(t, signals, metadata=meta, name=csv_path.stem, source=where)
+        extra["warnings"] = warnings
+    return trial.with_metadata(**extra)
 
 
 def write_trial(trial: Trial, path: str | os.PathLike) -> tuple[Path, Path]:
@@ -603,6 +853,8 @@ def write_trial(trial: Trial, path: str | os.PathLike) -> tuple[Path, Path]:
 
     meta = {k: v for k, v in trial.metadata.items() if k not in _READ_DIAGNOSTICS}
     meta["units"] = dict(SI_UNITS)
+    if any(column_kind(c) == "moment" for c in trial.columns):
+        meta["units"]["moment"] = _ALL_SI["moment"]
     meta.setdefault("frame", PROJECT_FRAME)
     try:
         side = dumps(meta)
