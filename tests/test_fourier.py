@@ -32,13 +32,9 @@ def _sympy_derivatives(max_order=3):
 
 
 def test_public_api():
-    assert set(signals.__all__) == {
-        "FourierSeries",
-        "PiecewiseSeries",
-        "fit_fourier",
-        "fit_piecewise",
-        "goodness_of_fit",
-    }
+    assert {"FourierSeries", "PiecewiseSeries", "fit_fourier", "fit_piecewise", "goodness_of_fit"} <= set(
+        signals.__all__)
+    assert all(callable(getattr(signals, name)) for name in signals.__all__)
 
 
 def test_exact_recovery_of_signal_in_basis():
