@@ -15,6 +15,18 @@ CSV / text (any other suffix)
     line ``marker,landmark``; blank lines and lines starting with ``#`` are
     ignored; a tab or ``;`` may separate instead of ``,``.
 
+Addressing a marker by its position
+    A key ``#i`` (``i`` a 0-based integer) names the file's ``i``-th marker,
+    whatever its label: JSON ``{"#3": "l_knee"}``, CSV row ``#3,l_knee``
+    (a CSV line is a comment only when ``#`` is *not* followed by digits and a
+    separator). This tells apart two markers that share a label (some
+    pose-estimation exports and hand-edited C3D files have them): the file
+    ``Frame# Time LHeel LHeel ...`` is mapped with ``{"#5": "l_heel",
+    "#6": "l_blade_back"}``. An index at or beyond the file's marker count is
+    an error naming that count. A label that occurs several times cannot be
+    addressed by name (the error lists its indices); index and name keys may
+    be mixed, but not for the same marker.
+
 Markers not named in the mapping keep their default name,
 :func:`normalise_marker_name` (snake_case: ``"R-Knee"`` ->
 ``r_knee``). Matching of the mapping's marker names against a file's labels
@@ -32,10 +44,30 @@ from pathlib import Path
 
 from skatesim.errors import MissingSignalError, ParameterError, TrialFormatError
 
-__all__ = ["read_mapping", "apply_mapping", "resolve_mapping", "normalise_marker_name", "LANDMARK_PATTERN"]
+__all__ = [
+    "read_mapping", "apply_mapping", "resolve_mapping", "resolve_mapping_indices",
+    "normalise_marker_name", "index_key", "LANDMARK_PATTERN", "INDEX_KEY_PATTERN",
+]
 
 #: A landmark (keypoint) name: letters, digits and ``_`` (snake_case recommended).
 LANDMARK_PATTERN = re.compile(r"[A-Za-z0-9_]+")
+
+#: A mapping key addressing a marker by its 0-based position in the file: ``#3``.
+INDEX_KEY_PATTERN = re.compile(r"#\s*(\d+)")
+# A CSV line that is an index entry (``#3,l_knee``), not a comment.
+_INDEX_LINE = re.compile(r"#\s*\d+\s*[,;\t]")
+
+
+def index_key(key) -> int | None:
+    """The 0-based marker index of a mapping key ``"#i"``, or None for a marker name.
+
+    Examples
+    --------
+    >>> index_key("#3"), index_key(" # 12 "), index_key("RKNE"), index_key("#x")
+    (3, 12, None, None)
+    """
+    m = INDEX_KEY_PATTERN.fullmatch(str(key).strip())
+    return int(m.group(1)) if m else None
 
 
 def normalise_marker_name(name: str) -> str:
@@ -69,12 +101,14 @@ def read_mapping(path: str | os.PathLike) -> dict[str, str]:
     path : path-like
         ``.json`` (an object ``{"MARKER": "landmark", ...}``) or a two-column
         CSV/text file (``marker,landmark`` per line, optional header, ``#``
-        comments).
+        comments). A marker written ``#i`` is the file's ``i``-th marker
+        (0-based), see the module docstring.
 
     Returns
     -------
     dict of str to str
-        Marker name (stripped) -> landmark name, in file order.
+        Marker name (stripped; index keys normalised to ``"#i"``) ->
+        landmark name, in file order.
 
     Raises
     ------
@@ -125,8 +159,8 @@ def read_mapping(path: str | os.PathLike) -> dict[str, str]:
     else:
         for ln, raw in enumerate(text.splitlines(), start=1):
             line = raw.strip()
-            if not line or line.startswith("#"):
-                continue
+            if not line or (line.startswith("#") and not _INDEX_LINE.match(line)):
+                continue  # blank or comment; "#3,l_knee" is an index entry
             delim = "\t" if "\t" in line else (";" if ";" in line and "," not in line else ",")
             cells = [c.strip() for c in line.split(delim)]
             while cells and cells[-1] == "":
@@ -145,6 +179,14 @@ def read_mapping(path: str | os.PathLike) -> dict[str, str]:
         marker = marker.strip()
         if not marker:
             raise TrialFormatError(f"{where}: {loc}: empty marker name")
+        if marker.startswith("#"):
+            idx = index_key(marker)
+            if idx is None:
+                raise TrialFormatError(
+                    f"{where}: {loc}: marker {marker!r} starts with '#' but is not an index "
+                    "key; write '#' and a 0-based marker number, e.g. \"#3\", or the label"
+                )
+            marker = f"#{idx}"
         kp = _check_landmark(landmark, marker, f"{where}: {loc}")
         if marker in out:
             raise TrialFormatError(
@@ -163,6 +205,89 @@ def read_mapping(path: str | os.PathLike) -> dict[str, str]:
     return out
 
 
+def resolve_mapping_indices(labels: Iterable[str], mapping: Mapping[str, str] | None,
+                            where: str = "file") -> dict[int, str]:
+    """Resolve a mapping to marker positions of a file.
+
+    Parameters
+    ----------
+    labels : iterable of str, length M
+        The file's marker labels in file order (as stored, may have trailing
+        spaces, may repeat).
+    mapping : mapping of str to str or None
+        Marker name, or index key ``"#i"`` (0-based), -> landmark name.
+    where : str
+        The data file, for messages.
+
+    Returns
+    -------
+    dict of int to str
+        0-based marker index -> landmark, for the markers the mapping names.
+
+    Raises
+    ------
+    ParameterError
+        An index key at or beyond M (names M); a marker name that matches no
+        label (lists the file's labels), matches several labels ignoring case,
+        or occurs several times in the file (lists its indices, to be
+        addressed as ``#i``); a marker addressed twice (by name and index).
+    """
+    labels = [str(lab) for lab in labels]
+    if not mapping:
+        return {}
+    exact: dict[str, list[int]] = {}
+    lower: dict[str, list[int]] = {}
+    for i, lab in enumerate(labels):
+        exact.setdefault(lab.strip(), []).append(i)
+        lower.setdefault(lab.strip().lower(), []).append(i)
+    out: dict[int, str] = {}
+    key_of: dict[int, str] = {}
+    unknown = []
+    for marker, kp in mapping.items():
+        key = str(marker).strip()
+        idx = index_key(key)
+        if idx is not None:
+            if idx >= len(labels):
+                raise ParameterError(
+                    f"{where}: mapping key {marker!r} addresses marker index {idx}, but the file "
+                    f"has {len(labels)} marker(s) (indices 0 to {len(labels) - 1}, 0-based); "
+                    "correct the index"
+                )
+            cands = [idx]
+        else:
+            cands = exact.get(key) or lower.get(key.lower(), [])
+            if not cands:
+                unknown.append(marker)
+                continue
+            if len(cands) > 1:
+                same = len({labels[i].strip() for i in cands}) == 1
+                raise ParameterError(
+                    f"{where}: mapping marker {marker!r} "
+                    + (f"occurs {len(cands)} times in the file" if same else
+                       "matches several labels ignoring case ("
+                       + ", ".join(repr(labels[i].strip()) for i in cands) + ")")
+                    + f" (marker indices {', '.join(map(str, cands))}); "
+                    + ("address each by its 0-based index, e.g. "
+                       f'{{"#{cands[0]}": "...", "#{cands[1]}": "..."}}' if same else
+                       "spell it exactly as in the file")
+                )
+        i = cands[0]
+        if i in out:
+            raise ParameterError(
+                f"{where}: marker {labels[i].strip()!r} (index {i}) is mapped twice, by "
+                f"{key_of[i]!r} and {marker!r}; keep one entry"
+            )
+        out[i] = kp
+        key_of[i] = str(marker)
+    if unknown:
+        raise ParameterError(
+            f"{where}: the mapping names marker(s) {', '.join(map(repr, unknown))} which the "
+            f"file does not have; its markers are {', '.join(l.strip() for l in labels)}; "
+            "correct the names or remove those entries from the mapping"
+        )
+    return dict(sorted(out.items()))
+
+
 def resolve_mapping(labels: Iterable[str], mapping: Mapping[str, str] | None,
                     where: str = "file") -> dict[str, str]:
     """Re-key a mapping by the exact labels of a file.
@@ -172,7 +297,7 @@ def resolve_mapping(labels: Iterable[str], mapping: Mapping[str, str] | None,
     labels : iterable of str
         The file's marker labels (as stored, may have trailing spaces).
     mapping : mapping of str to str or None
-        Marker name -> landmark name.
+        Marker name (or index key ``"#i"``, 0-based) -> landmark name.
     where : str
         The data file, for messages.
 
@@ -185,38 +310,20 @@ def resolve_mapping(labels: Iterable[str], mapping: Mapping[str, str] | None,
     ------
     ParameterError
         A mapping marker that matches no label (lists the file's labels), or
-        matches several labels case-insensitively.
+        matches several labels case-insensitively; an index key out of range;
+        a repeated label (a label-keyed result cannot tell its copies apart:
+        use :func:`resolve_mapping_indices` or :func:`apply_mapping`).
     """
-    labels = list(labels)
-    if not mapping:
-        return {}
-    stripped = {lab.strip(): lab for lab in labels}
-    lower: dict[str, list[str]] = {}
-    for lab in labels:
-        lower.setdefault(lab.strip().lower(), []).append(lab)
+    labels = [str(lab) for lab in labels]
+    by_index = resolve_mapping_indices(labels, mapping, where)
     out: dict[str, str] = {}
-    unknown = []
-    for marker, kp in mapping.items():
-        key = str(marker).strip()
-        if key in stripped:
-            out[stripped[key]] = kp
-            continue
-        cands = lower.get(key.lower(), [])
-        if len(cands) == 1:
-            out[cands[0]] = kp
-        elif len(cands) > 1:
+    for i, kp in by_index.items():
+        if labels[i] in out:
             raise ParameterError(
-                f"{where}: mapping marker {marker!r} matches several labels ignoring case "
-                f"({', '.join(map(repr, cands))}); spell it exactly as in the file"
+                f"{where}: label {labels[i].strip()!r} occurs more than once; a label-keyed "
+                "mapping cannot tell the copies apart; use resolve_mapping_indices"
             )
-        else:
-            unknown.append(marker)
-    if unknown:
-        raise ParameterError(
-            f"{where}: the mapping names marker(s) {', '.join(map(repr, unknown))} which the "
-            f"file does not have; its markers are {', '.join(l.strip() for l in labels)}; "
-            "correct the names or remove those entries from the mapping"
-        )
+        out[labels[i]] = kp
     return out
 
 
@@ -229,7 +336,8 @@ def apply_mapping(labels: Iterable[str], mapping: Mapping[str, str] | None = Non
     labels : iterable of str, length M
         The file's marker labels in file order.
     mapping : mapping of str to str, optional
-        Marker -> landmark (e.g. from :func:`read_mapping`). Unlisted markers
+        Marker -> landmark (e.g. from :func:`read_mapping`); a key ``"#i"``
+        addresses the ``i``-th label (0-based). Unlisted markers
         get :func:`normalise_marker_name` (an empty result
         becomes ``point_{i}``, 1-based).
     required : iterable of str, optional
@@ -257,13 +365,15 @@ def apply_mapping(labels: Iterable[str], mapping: Mapping[str, str] | None = Non
     --------
     >>> apply_mapping(["RKNE", "R-Ankle"], {"RKNE": "r_knee"})
     ['r_knee', 'r_ankle']
+    >>> apply_mapping(["LHeel", "LHeel"], {"#0": "l_heel", "#1": "l_blade_back"})
+    ['l_heel', 'l_blade_back']
     """
     labels = [str(lab) for lab in labels]
-    exact = resolve_mapping(labels, mapping, where)
+    exact = resolve_mapping_indices(labels, mapping, where)
     out = []
     for i, lab in enumerate(labels):
-        if lab in exact:
-            kp = exact[lab]
+        if i in exact:
+            kp = exact[i]
             if not isinstance(kp, str) or not LANDMARK_PATTERN.fullmatch(kp.strip()):
                 raise ParameterError(
                     f"{where}: landmark name {kp!r} for marker {lab.strip()!r} must be a "
@@ -274,13 +384,18 @@ def apply_mapping(labels: Iterable[str], mapping: Mapping[str, str] | None = Non
             kp = normalise_marker_name(lab) or f"point_{i + 1}"
         out.append(kp)
     seen: dict[str, str] = {}
-    for lab, kp in zip(labels, out):
+    first: dict[str, int] = {}
+    for i, (lab, kp) in enumerate(zip(labels, out)):
         if kp in seen:
+            hint = (f'; the label repeats: address the copies by index, e.g. {{"#{first[kp]}": '
+                    f'"{kp}", "#{i}": "{kp}_2"}}' if seen[kp] == lab.strip() else "")
             raise TrialFormatError(
-                f"{where}: markers {seen[kp]!r} and {lab.strip()!r} both become landmark {kp!r}; "
-                "give them distinct names in a mapping file (--mapping)"
+                f"{where}: markers {seen[kp]!r} and {lab.strip()!r} both become landmark {kp!r} "
+                f"(marker indices {first[kp]} and {i}); give them distinct names in a mapping "
+                f"file (--mapping){hint}"
             )
         seen[kp] = lab.strip()
+        first[kp] = i
     missing = [r for r in required if r not in seen]
     if missing:
         raise MissingSignalError(
