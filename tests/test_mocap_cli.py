@@ -25,7 +25,7 @@ def _check_info_and_convert_c3d(path, tmp_path, capsys, points, analogs):
     # points in metres: the walker's markers (c3d.org's, or the fixture's) lie within a few
     # metres of the origin
     xyz = np.stack([tr[c] for c in tr.columns if c.endswith(("_x", "_y", "_z"))])
-    assert 0.05 < np.max(np.abs(xyz)) < 10.0
+    assert 0.05 < np.nanmax(np.abs(xyz)) < 10.0
     assert (tmp_path / "s1.analog.csv").exists()
 
 

@@ -75,17 +75,19 @@ def _check_read_mot_and_info(path, shape, times):
         convert(path, "unused.csv")
 
 
-def _check_convert_c3d_round_trip(path, tmp_path, **read_csv_kwargs):
+def _check_convert_c3d_round_trip(path, tmp_path, plates=True, **read_csv_kwargs):
     """``convert`` of a Qualisys-style C3D file reads back (read_trial) as read_c3d gives it;
     ``read_csv_kwargs`` go to the pandas read of the analog CSV."""
     needs_ezc3d()
     out = tmp_path / "new" / "q.csv"
     files = convert(path, out)
-    assert [f.name for f in files] == ["q.csv", "q.json", "q.analog.csv"]
-    assert sorted(p.name for p in out.parent.iterdir()) == ["q.analog.csv", "q.csv", "q.json"]
+    names = ["q.csv", "q.json"] + (["q.forces.csv", "q.forces.json"] if plates else []) + ["q.analog.csv"]
+    assert [f.name for f in files] == names
+    assert sorted(p.name for p in out.parent.iterdir()) == sorted(names)
     from skatesim.io.c3d import read_c3d
 
-    ref, analog, info = read_c3d(path)
+    rec = read_c3d(path)
+    ref, analog = rec.points, rec.analog
     back = read_trial(out)
     assert back.columns == ref.columns
     np.testing.assert_array_equal(back.time, ref.time)
@@ -97,6 +99,14 @@ def _check_convert_c3d_round_trip(path, tmp_path, **read_csv_kwargs):
     ana = pd.read_csv(tmp_path / "new" / "q.analog.csv", **read_csv_kwargs)
     assert list(ana.columns) == list(analog.columns)
     np.testing.assert_array_equal(ana.to_numpy(), analog.to_numpy())
+    if not plates:
+        assert rec.forces is None
+        return
+    # The force plates come back as a native trial at their own rate, equal to the reader's.
+    forces = read_trial(out.parent / "q.forces.csv")
+    assert forces.sample_rate == pytest.approx(2000.0)
+    for c in rec.forces.columns:
+        np.testing.assert_allclose(forces[c], rec.forces[c], rtol=0, atol=1e-9)
 
 
 def _check_convert_trc_with_mapping_file(path, tmp_path):
@@ -154,7 +164,7 @@ def test_read_mot_tab_separated_and_errors(tmp_path):
     with pytest.raises(TrialFormatError, match=r"b\.mot: no 'endheader'"):
         read_mot(bad)
     bad.write_text("walk\nendheader\ntime\tknee\n0\t1\n0.1\tx\n")
-    with pytest.raises(TrialFormatError, match=r"b\.mot: line 5: 'x' is not a number"):
+    with pytest.raises(TrialFormatError, match=r"b\.mot: line 5, column 'knee': 'x' is not a number"):
         read_mot(bad)
 
 
@@ -179,7 +189,7 @@ def test_convert_c3d_round_trips_through_read_trial(tmp_path):
 
 
 def test_convert_c3d_fixture_round_trips_through_read_trial(tmp_path):
-    _check_convert_c3d_round_trip(fixture("lab_qualisys.c3d"), tmp_path,
+    _check_convert_c3d_round_trip(fixture("lab_qualisys.c3d"), tmp_path, plates=False,
                                   float_precision="round_trip")
 
 

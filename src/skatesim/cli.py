@@ -8,12 +8,14 @@
 ``skatesim optimize [TRIAL]``      the technique of maximal steady speed (three-mass-2d, CasADi/IPOPT)
 ``skatesim convert FILE --out X``  a C3D or TRC file in the native trial format
 ``skatesim examples``              list the bundled example trials
+``skatesim export DIR``            a results folder as OpenSim .mot/.xml, TRC and C3D files
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 from pathlib import Path
 
 from . import __version__
@@ -57,7 +59,13 @@ def build_parser() -> argparse.ArgumentParser:
                                    "summary.json and report.html into --out. Without a trial, the bundled "
                                    "default example is used.")
     a.add_argument("trials", nargs="*", type=Path,
-                   help="trial CSV file(s) in the native format (point-mass-grf also reads a TRC file)")
+                   help="trial file(s): native CSV (+ JSON sidecar), or a TRC/C3D marker file (point-mass-grf "
+                        "keypoints; see --preset, --mapping, --frame)")
+    a.add_argument("--mapping", type=Path, help="TRC/C3D: marker-to-landmark mapping file (.json or two-column .csv)")
+    a.add_argument("--frame", help="TRC/C3D: axes of the file (default: Zhu et al.'s axes for TRC, the file's for "
+                                   "C3D); see 'skatesim convert --help'")
+    a.add_argument("--preset", metavar="NAME|auto",
+                   help="TRC/C3D: keypoint format (HALPE_26, BODY_25, BLAZEPOSE, ... or auto), see convert")
     a.add_argument("--example", action="append", metavar="NAME",
                    help="analyse a bundled example by name (see 'skatesim examples'); may be repeated")
     a.add_argument("--model", default=None,
@@ -78,7 +86,12 @@ def build_parser() -> argparse.ArgumentParser:
                         "ski models, the free-w Fourier fits (default 3)")
     a.add_argument("--substeps", type=int, default=None, help="RK4 steps per sample interval (default 1)")
     a.add_argument("--fill-gaps", type=float, metavar="SECONDS",
-                   help="fill NaN gaps up to this length by linear interpolation (default: refuse NaNs)")
+                   help="fill interior gaps (empty cells, invalid marker frames) up to this long by linear "
+                        "interpolation between the valid samples either side; longer gaps stay gaps (default: "
+                        "nothing is filled, and a signal the model reads that has gaps is refused)")
+    a.add_argument("--window", metavar="auto|T0:T1",
+                   help="analyse part of the trial: T0:T1 in seconds, or auto = the longest stretch where every "
+                        "signal the model reads is valid (reported in the summary)")
     a.add_argument("--no-report", action="store_true", help="skip figures and report.html")
     a.add_argument("--fit", type=_names, metavar="NAMES",
                    help="estimate these parameters by minimising J_min, e.g. --fit alpha,k1 (fit bounds from the "
@@ -86,6 +99,8 @@ def build_parser() -> argparse.ArgumentParser:
     a.add_argument("--bootstrap", type=int, default=4, metavar="N",
                    help="noise-bootstrap replicates for the fit's uncertainty (default 4; 0 = curvature "
                         "and stroke jackknife only)")
+    a.add_argument("--export", metavar="FORMATS",
+                   help="also export the results for a lab: any of mot (skate_forces.mot + external_loads.xml, OpenSim), trc (paths.trc), c3d (trial.c3d), comma-separated (see 'skatesim export')")
     _add_limits(a)
 
     ski = a.add_argument_group("ski-leg-inverse / ski-leg-forward (Bruzzo et al.)")
@@ -118,6 +133,9 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Print rates, frames, units, point and analog labels and events of a file.")
     i.add_argument("file", type=Path)
     i.add_argument("--mapping", type=Path, help="marker-to-landmark mapping file (.json or two-column .csv)")
+    _add_file_options(i)
+    i.add_argument("--frame", help="axes of the file (as for convert): file, project, opensim (y up), paper, or "
+                                   "e.g. 'x=+y,y=-x,z=+z'; default: the file's axes, not converted")
     c = sub.add_parser("convert", help="convert a C3D or TRC file to the native trial format",
                        description="Write NAME.csv + NAME.json (points in metres as LABEL_x/_y/_z, labels in "
                                    "snake_case or from --mapping) and NAME.analog.csv (analog channels at their "
@@ -126,8 +144,19 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--out", type=Path, required=True, help="NAME.csv")
     c.add_argument("--mapping", type=Path, help="marker-to-landmark mapping file (.json or two-column .csv)")
     c.add_argument("--frame", help="axes of the file to convert to the project frame: file (default for C3D, "
-                                   "no rotation), project, opensim (y up), paper (Zhu et al.), or e.g. 'x=+y,y=-x,z=+z'")
-    c.add_argument("--fill-gaps", type=float, metavar="SECONDS", help="fill point gaps up to this long")
+                                   "no rotation), project, opensim (y up), paper (Zhu et al.), e.g. 'x=+y,y=-x,z=+z', "
+                                   "or auto (forward from the motion; y up for TRC, z up for C3D), auto-y-up, auto-z-up")
+    _add_file_options(c)
+    c.add_argument("--fill-gaps", type=float, metavar="SECONDS",
+                   help="fill interior gaps up to this long (linear); longer gaps stay empty (NaN)")
+    c.add_argument("--forces", type=Path, metavar="FILE",
+                   help="join the force signals of FILE (C3D force plates, OpenSim GRF .mot/.sto, CSV of "
+                        "plate channels) onto the points' time base")
+    c.add_argument("--align", metavar="xcorr|event:LABEL|offset:S",
+                   help="how the clocks of --forces and FILE are aligned: xcorr (default; m(a_z+g) of --com "
+                        "against the vertical force), event:LABEL, or offset:SECONDS (forces + offset = points)")
+    c.add_argument("--mass", type=float, metavar="KG", help="athlete mass for --align xcorr")
+    c.add_argument("--com", metavar="POINT", help="point whose height stands for the COM for --align xcorr")
 
     o = sub.add_parser("optimize", help="the periodic technique of maximal steady-state speed (three-mass-2d, "
                                         "two-mass-3d)",
@@ -192,6 +221,17 @@ def build_parser() -> argparse.ArgumentParser:
                     help="false-data: amplitudes in m/s (default -0.5:0.5:0.1)")
     st.add_argument("--out", type=Path, default=Path("out-study"), help="output folder (default ./out-study)")
 
+    e = sub.add_parser("export", help="export a results folder as OpenSim .mot/.xml, TRC and C3D files",
+                       description="Read results.csv + summary.json of a results folder (skatesim analyze --out) "
+                                   "and write skate_forces.mot + external_loads.xml (mot: the skate or ski forces "
+                                   "in OpenSim's axes, x forward, y up, z right), paths.trc (trc: the point paths, "
+                                   "mm, OpenSim axes) and trial.c3d (c3d: points in mm and forces as analog "
+                                   "channels, project axes), atomically; docs/export.md.")
+    e.add_argument("results", type=Path, help="results folder (with results.csv and summary.json)")
+    e.add_argument("--format", default="mot,trc,c3d", metavar="FORMATS",
+                   help="comma-separated: mot, trc, c3d (default: all three)")
+    e.add_argument("--out", type=Path, default=None, help="output folder (default: the results folder)")
+
     sub.add_parser("examples", help="list the bundled example trials")
     sub.add_parser("models", help="list the models with their parameters (unit, range, default and its source)")
     return p
@@ -210,14 +250,39 @@ def _add_grf_options(group, defaults: bool = True) -> None:
                        help="longest double stance, T_DS,max (default 1/5 s)")
 
 
-def _read_any(path, args, overrides=None):
-    """Native trial, or a TRC keypoint file (Zhu et al. axes) with the mass from --set."""
+def _add_file_options(parser) -> None:
+    parser.add_argument("--preset", metavar="NAME|auto",
+                        help="keypoint format of a markerless TRC/C3D: HALPE_26, BODY_25, COCO_17, BLAZEPOSE, "
+                             "BLAZEPOSE_POSE2SIM, or auto (detected from the names); maps them onto the landmarks "
+                             "of point-mass-grf, blade points from heel and toes (docs/markerless_presets.md)")
+    parser.add_argument("--units", choices=("mm", "cm", "m"),
+                        help="C3D: the length unit of the points when POINT:UNITS is missing or wrong")
+
+
+def _read_any(path, args, overrides=None, *, fill=True):
+    """Native trial, or a TRC keypoint file (Zhu et al. axes) with the mass from --set.
+
+    Gaps are kept (NaN); with ``fill`` they are filled up to --fill-gaps here, otherwise the
+    caller fills them (``analyze`` does, and reports what it filled).
+    """
     from .io.native import read_trial
-    if Path(path).suffix.lower() == ".trc":
+    suffix = Path(path).suffix.lower()
+    mass = (overrides or {}).get("mass")
+    custom = any(getattr(args, k, None) for k in ("preset", "mapping", "frame"))
+    if suffix == ".c3d" or (suffix == ".trc" and custom):
+        from .io.mocap import read_any
+        frame = getattr(args, "frame", None) or ("paper" if suffix == ".trc" else None)
+        trial = read_any(path, mapping=getattr(args, "mapping", None), frame=frame,
+                         preset=getattr(args, "preset", None)).points
+        if mass is not None:
+            trial = trial.with_metadata(mass=float(mass))
+    elif suffix == ".trc":
         from .io.trc import read_trc
-        mass = (overrides or {}).get("mass")
-        return read_trc(path, mass=mass, fill_gaps=args.fill_gaps)
-    return read_trial(path, fill_gaps=args.fill_gaps)
+        trial = read_trc(path, mass=mass)
+    else:
+        trial = read_trial(path)
+    gap = getattr(args, "fill_gaps", None)
+    return trial.fill_gaps(gap) if fill and gap is not None else trial
 
 
 def _names(value: str) -> list:
@@ -312,7 +377,7 @@ def _cmd_analyze(args) -> int:
     overrides = _parse_set(args.set_)
     limits = _limits(args)
     # Read and check every trial first, so a bad file stops the run before any output.
-    trials = [_read_any(p, args, overrides) for p in paths]
+    trials = [_read_any(p, args, overrides, fill=False) for p in paths]
     if args.measured is not None:
         from .ski.inverse import with_measured_forces
         trials = [with_measured_forces(t, _read_measured(args.measured)) for t in trials]
@@ -324,7 +389,8 @@ def _cmd_analyze(args) -> int:
     for m in models:
         get_model(m)  # unknown names fail before any work
     options = _model_options(args)
-    common = dict(fit=args.fit, bootstrap=args.bootstrap)
+    from .analysis import parse_window
+    common = dict(fit=args.fit, bootstrap=args.bootstrap, fill_gaps=args.fill_gaps, window=parse_window(args.window))
     if any(v is not None for v in (args.leg_length, args.power_avg, args.f0, args.vmax)):
         options["limits"] = limits
     if len(models) > 1:
@@ -421,14 +487,38 @@ def _cmd_strokes(args) -> int:
 
 def _cmd_info(args) -> int:
     from .io.mocap import file_info, format_info
-    print(format_info(file_info(args.file, mapping=args.mapping)))
+    print(format_info(file_info(args.file, mapping=args.mapping, frame=args.frame, preset=args.preset,
+                                units=args.units)))
     return 0
 
 
 def _cmd_convert(args) -> int:
+    import json
+
+    from .gaps import describe_filled, format_gap_table
     from .io.mocap import convert
-    for p in convert(args.file, args.out, mapping=args.mapping, frame=args.frame, fill_gaps=args.fill_gaps):
+    written = convert(args.file, args.out, mapping=args.mapping, frame=args.frame, fill_gaps=args.fill_gaps,
+                      forces=args.forces, align=args.align, mass=args.mass, com=args.com, preset=args.preset,
+                      units=args.units)
+    for p in written:
         print(f"wrote {p}")
+    # Say on the console what the sidecar records: what was renamed, filled, or is still missing.
+    side = json.loads(written[1].read_text(encoding="utf-8"))
+    if side.get("alignment"):
+        from .signals.align import format_join_report
+        print(format_join_report(side["alignment"]))
+    for r in side.get("renamed_labels", []):
+        at = f"marker {r['index']} " if r.get("index") is not None else ""
+        print(f"renamed: {at}{r['label']!r} -> {r['name']!r} (duplicate label)")
+    if side.get("gap_filling"):
+        print(describe_filled(side["gap_filling"], side.get("gap_fill_limit_s")))
+    gaps = side.get("gaps", [])
+    if gaps:
+        print(f"kept {len(gaps)} gap(s) as empty cells (NaN); a model refuses a signal it needs only where "
+              "it is missing (analyze --window auto runs on the longest valid stretch):")
+        print("\n".join("  " + line for line in format_gap_table(gaps, limit=15).splitlines()))
+    for w in side.get("warnings", []):
+        print(f"warning: {w}")
     return 0
 
 
@@ -520,30 +610,84 @@ def _cmd_study(args) -> int:
     return 0
 
 
+def _cmd_export(args) -> int:
+    from .io.export import export_results
+    written = export_results(args.results, args.format, out=args.out)
+    print(f"wrote {', '.join(p.name for p in written)} to {written[0].parent}/")
+    return 0
+
+
+def _export_folders(out: Path) -> list:
+    """The results folders an analyze run wrote into ``out`` (itself, or one per model/trial)."""
+    if (out / "results.csv").is_file():
+        return [out]
+    return sorted(d for d in out.iterdir() if d.is_dir() and (d / "results.csv").is_file())
+
+
+def _cmd_analyze_and_export(args) -> int:
+    """``analyze``, then ``--export`` into every results folder it wrote (formats checked before any work)."""
+    formats = None
+    if args.export is not None:
+        from .io.export import parse_formats
+        formats = parse_formats(args.export)
+    code = _cmd_analyze(args)
+    if formats is None or code != 0:
+        return code
+    from .io.export import export_results
+    for folder in _export_folders(args.out):
+        written = export_results(folder, formats)
+        print(f"exported {', '.join(p.name for p in written)} to {folder}/")
+    return 0
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    """A skatesim warning on the console is its message, not the source line that emitted it."""
+    from .errors import SkatesimWarning
+    if issubclass(category, SkatesimWarning):
+        print(f"skatesim: warning: {message}", file=sys.stderr)
+    else:
+        sys.stderr.write(warnings.formatwarning(message, category, filename, lineno, line))
+
+
+def _input_paths(args) -> list:
+    """Every file a command reads (trials, sidecars by extension, mapping, --measured, --forces, examples)."""
+    paths = []
+    for key, value in vars(args).items():
+        if key == "out":
+            continue
+        for v in value if isinstance(value, list) else [value]:
+            if isinstance(v, Path):
+                paths.append(v)
+    names = getattr(args, "example", None)
+    if names:
+        from .virtual.examples import example_path
+        for name in names if isinstance(names, list) else [names]:
+            try:
+                paths.append(example_path(name))
+            except SkatesimError:
+                pass  # the command itself reports the unknown name
+    return paths
+
+
 def main(argv=None) -> int:
+    from .io.atomic import protect_inputs
+
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        if args.command == "examples":
-            return _cmd_examples(args)
-        if args.command == "models":
-            return _cmd_models(args)
-        if args.command == "glide":
-            return _cmd_glide(args)
-        if args.command == "study":
-            return _cmd_study(args)
-        if args.command == "strokes":
-            return _cmd_strokes(args)
-        if args.command == "info":
-            return _cmd_info(args)
-        if args.command == "optimize":
-            return _cmd_optimize(args)
-        if args.command == "convert":
-            return _cmd_convert(args)
-        return _cmd_analyze(args)
+        with protect_inputs(_input_paths(args)), warnings.catch_warnings():
+            warnings.showwarning = _show_warning
+            return _dispatch(args)
     except SkatesimError as exc:
         print(f"skatesim: error: {exc}", file=sys.stderr)
         return 2
+
+
+def _dispatch(args) -> int:
+    commands = {"examples": _cmd_examples, "models": _cmd_models, "glide": _cmd_glide, "study": _cmd_study,
+                "strokes": _cmd_strokes, "info": _cmd_info, "optimize": _cmd_optimize, "convert": _cmd_convert,
+                "export": _cmd_export}
+    return commands.get(args.command, _cmd_analyze_and_export)(args)
 
 
 if __name__ == "__main__":  # pragma: no cover

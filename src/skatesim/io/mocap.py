@@ -36,7 +36,9 @@ import numpy as np
 from skatesim.errors import ParameterError, TrialFormatError
 from skatesim.io.atomic import atomic_output_dir
 from skatesim.io.mapping import read_mapping
+from skatesim.gaps import describe_filled, format_gap_table, point_gap_table
 from skatesim.io.native import read_trial, write_trial
+from skatesim.io.recording import Recording
 from skatesim.io.trc import read_trc
 
 __all__ = ["file_info", "format_info", "convert", "read_mot", "read_any", "SUFFIXES"]
@@ -66,126 +68,76 @@ def _suffix(path: Path) -> str:
 
 
 # ----------------------------------------------------------------------- MOT
-def read_mot(path: str | os.PathLike):
-    """Read an OpenSim motion (``.mot``) or storage (``.sto``) file.
-
-    Parameters
-    ----------
-    path : path-like
-        The file: header lines up to a line ``endheader``, then a column-name
-        line starting with ``time`` and data rows (tab-, comma- or
-        space-separated).
-
-    Returns
-    -------
-    table : pandas.DataFrame, shape (N, C)
-        ``time`` (s) and the other columns as written (angles in degrees if
-        ``inDegrees=yes``: not converted, the file gives no way to tell
-        rotational from translational coordinates).
-    header : dict
-        ``name`` (first line), the ``key=value`` pairs (e.g. ``version``,
-        ``nRows``, ``nColumns``, ``inDegrees``), ``notes`` (other lines),
-        ``warnings``.
-
-    Raises
-    ------
-    TrialFormatError
-        No ``endheader``, no ``time`` column, wrong cell count, non-numeric
-        cell, fewer than 2 rows (message names file and line).
-    """
-    import pandas as pd
-
-    path = Path(path)
-    where = str(path)
-    if not path.is_file():
-        raise TrialFormatError(f"{where}: file not found")
-    lines = path.read_text(encoding="utf-8-sig", errors="replace").splitlines()
-
-    def cells(line):
-        delim = "\t" if "\t" in line else ("," if "," in line else None)
-        return [c.strip() for c in (line.split(delim) if delim else line.split())]
-
-    end = None
-    for i, line in enumerate(lines):
-        first = cells(line)[0].lower() if line.strip() else ""
-        if first == "endheader":
-            end = i
-            break
-    if end is None:
-        raise TrialFormatError(
-            f"{where}: no 'endheader' line; an OpenSim .mot/.sto file has header lines ending "
-            "with 'endheader', then the column names (time first) and the data"
-        )
-    header: dict[str, Any] = {"name": cells(lines[0])[0] if lines and lines[0].strip() else "",
-                              "notes": [], "warnings": []}
-    for line in lines[1:end]:
-        text = ",".join(c for c in cells(line) if c) if line.strip() else ""
-        if not text:
-            continue
-        if "=" in text and " " not in text.split("=", 1)[0]:
-            k, v = text.split("=", 1)
-            header[k.strip()] = v.strip()
-        else:
-            header["notes"].append(text)
-    k = end + 1
-    while k < len(lines) and not lines[k].strip().strip(",\t"):
-        k += 1
-    if k >= len(lines):
-        raise TrialFormatError(f"{where}: no column names after 'endheader' (line {end + 1})")
-    names = [c for c in cells(lines[k])]
-    while names and names[-1] == "":
-        names.pop()
-    if not names or names[0].lower() != "time":
-        raise TrialFormatError(
-            f"{where}: line {k + 1}: the first column is {names[0] if names else ''!r}, expected "
-            "'time'"
-        )
-    rows = []
-    for ln in range(k + 1, len(lines)):
-        if not lines[ln].strip().strip(",\t"):
-            continue
-        row = cells(lines[ln])
-        while len(row) > len(names) and row[-1] == "":
-            row.pop()
-        if len(row) != len(names):
-            raise TrialFormatError(
-                f"{where}: line {ln + 1} has {len(row)} cells but the header (line {k + 1}) has "
-                f"{len(names)} columns"
-            )
-        try:
-            rows.append([float(c) if c else math.nan for c in row])
-        except ValueError:
-            bad = next(c for c in row if c and not _isfloat(c))
-            raise TrialFormatError(f"{where}: line {ln + 1}: {bad!r} is not a number") from None
-    if len(rows) < 2:
-        raise TrialFormatError(f"{where}: {len(rows)} data row(s); at least 2 are needed")
-    table = pd.DataFrame(np.asarray(rows), columns=names)
-    n_rows = header.get("nRows")
-    if n_rows is not None and str(n_rows).isdigit() and int(n_rows) != len(rows):
-        header["warnings"].append(
-            f"header nRows is {n_rows} but the file has {len(rows)} data rows; the rows found "
-            "were read"
-        )
-    return table, header
+from skatesim.io.opensim import read_mot  # noqa: E402  (kept here: part of this module's API)
 
 
-def _isfloat(text: str) -> bool:
+def _is_grf(path: Path) -> bool:
+    from skatesim.io.opensim import is_grf_file
+
+    return is_grf_file(path)
+
+
+#: ``--frame auto``: the vertical axis each format's files usually have (TRC from OpenSim, Pose2Sim and
+#: OpenCap: y up; C3D from most motion-capture systems: z up); ``auto-y-up`` / ``auto-z-up`` say it.
+_AUTO_UP = {".trc": "y", ".c3d": "z", ".csv": "z"}
+
+
+def _auto_up(frame: str | None, suf: str) -> str | None:
+    if frame is None or not str(frame).lower().startswith("auto"):
+        return None
+    f = str(frame).lower()
+    if f == "auto":
+        return _AUTO_UP.get(suf, "z")
+    if f in ("auto-y-up", "auto-z-up"):
+        return f[5]
+    raise ParameterError(f"frame {frame!r}: the automatic frames are auto (y up for TRC, z up for C3D), "
+                         "auto-y-up and auto-z-up")
+
+
+def rotate_points(trial, P, note: str):
+    """Apply ``r_new = P @ r`` to every ``{p}_x/_y/_z`` triple of `trial`; record `note` as its frame."""
+    P = np.asarray(P, float)
+    new = {}
+    for stem in _points_of(trial.columns):
+        xyz = np.stack([trial[f"{stem}_{a}"] for a in "xyz"])
+        for a, row in zip("xyz", P @ xyz):
+            new[f"{stem}_{a}"] = row
+    meta = {"frame": "x forward, y left, z up", "frame_note": note}
+    return trial.with_signals(**new).with_metadata(**meta)
+
+
+def _check_length_unit(rec: Recording, where: str) -> None:
+    """Refuse points whose spread says the file's length unit is wrong (mm data labelled m)."""
+    from skatesim.errors import UnitsError
+    from skatesim.io.axes import detect_length_unit
+
+    pts = rec.points
+    stems = _points_of(pts.columns) if pts is not None else []
+    if len(stems) < 3:
+        return
+    arr = np.stack([np.stack([pts[f"{s}_{a}"] for a in "xyz"], axis=1) for s in stems], axis=1)
     try:
-        float(text)
-    except ValueError:
-        return False
-    return True
+        unit, reason = detect_length_unit(arr)
+    except ParameterError:
+        return
+    if unit != "m":
+        stated = rec.info.get("point_units") or "m"
+        raise UnitsError(
+            f"{where}: the markers, read as {stated!r} and converted to metres, spread like a body "
+            f"measured in {unit} ({reason}); the file's length unit is wrong: for a C3D correct POINT:UNITS "
+            "(or convert with --units mm), for a TRC the Units field of its header")
 
 
-# ---------------------------------------------------------------------- read
 def read_any(path: str | os.PathLike, *, mapping=None, frame: str | None = None,
-             fill_gaps: float | None = None):
-    """Read a point file into ``(trial, analog, info)``.
+             fill_gaps: float | None = None, preset: str | None = None,
+             units: str | None = None) -> Recording:
+    """Read any supported file into a :class:`~skatesim.io.recording.Recording`.
 
     Parameters
     ----------
     path : path-like
-        ``.c3d``, ``.trc`` or native ``.csv``.
+        ``.c3d``, ``.trc``, an OpenSim ground-reaction ``.mot``/``.sto``, or a
+        native ``.csv``.
     mapping : mapping or path-like, optional
         Marker -> landmark names (or a mapping file); C3D and TRC only.
     frame : str, optional
@@ -193,43 +145,160 @@ def read_any(path: str | os.PathLike, *, mapping=None, frame: str | None = None,
         ``"project"``). C3D accepts every :func:`skatesim.io.c3d.frame_matrix`
         value, TRC ``"paper"``, ``"opensim"``/``"y-up"``, ``"project"``.
     fill_gaps : float, optional
-        Longest interior gap to interpolate, s.
+        Longest interior gap to interpolate, s (:meth:`Trial.fill_gaps`);
+        longer gaps stay NaN.
+    preset : str, optional
+        A keypoint format (:data:`skatesim.io.presets.PRESET_NAMES`, e.g.
+        ``HALPE_26``, ``BLAZEPOSE``) or ``"auto"``: its names are mapped onto
+        the landmarks of ``point-mass-grf`` and the missing ones (blade points)
+        built as documented proxies (``docs/markerless_presets.md``).
+    units : {"mm", "cm", "m"}, optional
+        C3D only: overrides a missing or wrong ``POINT:UNITS``.
+
+    Frames ``"auto"``, ``"auto-y-up"``, ``"auto-z-up"`` rotate the points so
+    that the direction of travel is +x and up is +z
+    (:func:`skatesim.io.axes.forward_direction`), with a warning when the
+    direction had to be guessed. The points' spread is checked against the
+    length unit (:func:`skatesim.io.axes.detect_length_unit`).
 
     Returns
     -------
-    (Trial, pandas.DataFrame or None, dict)
-        Points in m; analog channels (C3D only); the :func:`file_info` dict.
+    Recording
+        ``points`` (m, NaN where a marker was not valid), ``forces`` (plate
+        signals at their own rate), ``analog`` (C3D) and ``info`` (the
+        :func:`file_info` dict, with ``gaps``: one row per gap of each point).
 
     Raises
     ------
     TrialFormatError
-        Unsupported suffix, missing file, a ``.mot`` file (not points), or
-        any error of the format's reader.
+        Unsupported suffix, missing file, a joint-coordinate ``.mot`` (not
+        points or forces), or any error of the format's reader.
     """
     path = Path(path)
     suf = _suffix(path)
+    up = _auto_up(frame, suf)
+    if up is not None:
+        frame = "file" if suf == ".c3d" else "project"
     mapping = _mapping(mapping)
+    if preset is not None:
+        mapping = _preset_mapping(path, suf, preset, mapping, frame, units)
+    if units is not None and suf != ".c3d":
+        raise ParameterError(f"{path}: --units applies to C3D files (POINT:UNITS); a TRC states its unit in "
+                             "its header, a native trial in its sidecar")
     if suf == ".c3d":
         from skatesim.io.c3d import read_c3d
 
-        return read_c3d(path, mapping=mapping, frame=frame or "file", fill_gaps=fill_gaps)
-    if suf == ".trc":
+        rec = read_c3d(path, mapping=mapping, frame=frame or "file", units=units)
+    elif suf == ".trc":
         tr_frame = "project" if frame in (None, "file") else frame
-        trial = read_trc(path, mapping=mapping, frame=tr_frame, fill_gaps=fill_gaps)
-        return trial, None, _trc_info(path, trial)
-    if suf == ".csv":
+        trial = read_trc(path, mapping=mapping, frame=tr_frame)
+        rec = Recording(points=trial, info=_trc_info(path, trial))
+    elif suf == ".csv":
         if mapping:
             raise ParameterError(f"{path}: a mapping applies to C3D and TRC marker names, "
                                  "not to a native trial")
         if frame not in (None, "file", "project"):
             raise ParameterError(f"{path}: native trials are always in the project frame; "
                                  f"frame={frame!r} cannot be applied")
-        trial = read_trial(path, fill_gaps=fill_gaps)
-        return trial, None, _native_info(path, trial)
-    raise TrialFormatError(
-        f"{path}: an OpenSim motion file holds generalised (joint) coordinates, not marker "
-        "points, so it cannot be converted to a trial; use `skatesim info` to inspect it"
-    )
+        trial = read_trial(path)
+        rec = Recording(points=trial, info=_native_info(path, trial))
+    elif _is_grf(path):
+        from skatesim.io.opensim import read_opensim_forces
+
+        rec = read_opensim_forces(path, frame=frame or "opensim")
+    else:
+        raise TrialFormatError(
+            f"{path}: this OpenSim motion file holds generalised (joint) coordinates, not marker "
+            "points or ground reaction forces, so it cannot be converted to a trial; use "
+            "`skatesim info` to inspect it"
+        )
+    if rec.points is not None:
+        _check_length_unit(rec, str(path))
+    if preset is not None and rec.points is not None:
+        from skatesim.io.presets import complete_keypoints, resolve_preset
+
+        name = resolve_preset(preset, rec.info.get("point_labels") or [])
+        rec = _replace_points(rec, complete_keypoints(rec.points.with_metadata(keypoint_preset=name), name))
+    if up is not None and rec.points is not None:
+        from skatesim.errors import warn
+        from skatesim.io.axes import forward_direction
+
+        P, note = forward_direction(rec.points, up)
+        rec = _replace_points(rec, rotate_points(rec.points, P, note))
+        rec.info["frame"] = f"project (automatic: {note.splitlines()[0]})"
+        for line in note.splitlines():
+            if line.startswith("warning:"):
+                rec.info.setdefault("warnings", []).append(line[len("warning:"):].strip())
+                warn(line[len("warning:"):].strip())
+    return _with_gaps(rec, fill_gaps)
+
+
+def _replace_points(rec: Recording, points) -> Recording:
+    info = dict(rec.info)
+    info["warnings"] = list(dict.fromkeys([*info.get("warnings", []), *points.metadata.get("warnings", [])]))
+    return Recording(points=points, forces=rec.forces, analog=rec.analog, info=info)
+
+
+def _preset_mapping(path: Path, suf: str, preset: str, mapping, frame, units) -> dict:
+    """The mapping of a keypoint preset onto the file's own labels (read once without a mapping)."""
+    from skatesim.io.presets import preset_mapping, resolve_preset
+
+    if mapping:
+        raise ParameterError(f"{path}: give either a mapping file or a keypoint preset, not both")
+    if suf not in (".trc", ".c3d"):
+        raise ParameterError(f"{path}: keypoint presets apply to TRC and C3D marker names")
+    if suf == ".c3d":
+        from skatesim.io.c3d import read_c3d
+
+        info = read_c3d(path, frame=frame or "file", units=units).info
+        labels = info.get("unique_labels") or info.get("point_labels") or []
+    else:
+        labels = list(read_trc(path, frame=frame or "project").metadata.get("markers", {}))
+    return preset_mapping(resolve_preset(preset, labels), labels)
+
+
+def _renamed(rows) -> list[dict]:
+    """Renamed duplicate labels as ``{"index", "label", "name"}`` whatever form a reader gave."""
+    out = []
+    for r in rows or []:
+        if isinstance(r, Mapping):
+            out.append({"index": r.get("index"), "label": r.get("label"), "name": r.get("name")})
+        elif len(r) == 3:
+            out.append({"index": r[0], "label": r[1], "name": r[2]})
+        else:
+            out.append({"index": None, "label": r[0], "name": r[1]})
+    return out
+
+
+def _with_gaps(rec: Recording, fill_gaps: float | None) -> Recording:
+    """Fill the gaps asked for, and put the gap table of what is left into ``info``."""
+    points, forces = rec.points, rec.forces
+    info = dict(rec.info)
+    if fill_gaps is not None:
+        # Beside points, plate signals are not filled: their NaN (a CoP where the plate is unloaded) is
+        # deliberate. A file of forces alone (a GRF .mot) is filled like any trial.
+        if points is not None:
+            points = points.fill_gaps(fill_gaps)
+        else:
+            forces = forces.fill_gaps(fill_gaps)
+        main = points if points is not None else forces
+        info["gap_filling"] = list(main.metadata.get("gap_filling", []))
+        info["gap_fill_limit_s"] = float(fill_gaps)
+    info["renamed_labels"] = _renamed(info.get("renamed_labels"))
+    if forces is not None:
+        plates = sorted({int(c[5:c.index("_")]) for c in forces.columns
+                         if c.startswith("plate") and c[5:c.index("_")].isdigit()})
+        peaks = []
+        for k in plates:
+            fz = forces.signals.get(f"plate{k}_force_z")
+            peaks.append(float(np.nanmax(np.abs(fz))) if fz is not None and np.isfinite(fz).any() else None)
+        info["forces"] = {"n_plates": len(plates), "rate": float(forces.sample_rate), "columns": forces.columns,
+                          "peak_force_z": peaks}
+    main = points if points is not None else forces
+    info["gaps"] = point_gap_table(main.time, main.signals) if main is not None else []
+    if forces is not None and points is not None:
+        info["force_gaps"] = point_gap_table(forces.time, forces.signals)
+    return Recording(points=points, forces=forces, analog=rec.analog, info=info)
 
 
 def _points_of(columns) -> list[str]:
@@ -245,23 +314,21 @@ def _trc_info(path: Path, trial) -> dict:
     meta = trial.metadata
     trc = meta.get("trc", {})
     units = next((v for k, v in trc.items() if k.lower() == "units"), "")
-    rate = float(meta["sample_rate"])
-    try:  # the header's DataRate (read_trc checked it agrees with the Time column to 1 %)
-        rate = float(next(v for k, v in trc.items() if k.lower() == "datarate"))
-    except (StopIteration, TypeError, ValueError):
-        pass
     return {
-        "path": str(path), "format": "trc", "point_rate": rate,
+        "path": str(path), "format": "trc", "point_rate": float(meta["sample_rate"]),
         "n_frames": trial.n_samples, "time_start": float(trial.time[0]),
         "duration": trial.duration, "point_units": str(units).strip(),
         "n_points": len(meta.get("markers", {})),
         "point_labels": list(meta.get("markers", {})),
         "landmarks": list(meta.get("markers", {}).values()),
         "analog_rate": None, "analog_labels": [], "analog_units": [], "n_analog_samples": 0,
-        "events": [], "invalid_points": {}, "dropped_points": {},
+        "events": [], "invalid_points": {},
         "frame": f"{meta.get('frame')} (file: {meta.get('source_frame')})",
         "conversions": list(meta.get("conversions", [])),
         "warnings": list(meta.get("warnings", [])),
+        "time_base": meta.get("time_base"),
+        "renamed_labels": list(meta.get("renamed_labels", [])),
+        **{k: meta[k] for k in ("first_frame", "encoding", "delimiter") if k in meta},
     }
 
 
@@ -276,7 +343,7 @@ def _native_info(path: Path, trial) -> dict:
         "columns": trial.columns,
         "analog_rate": None, "analog_labels": [], "analog_units": [], "n_analog_samples": 0,
         "events": list(meta.get("events", [])) if isinstance(meta.get("events"), list) else [],
-        "invalid_points": {}, "dropped_points": {},
+        "invalid_points": {},
         "frame": meta.get("frame", "x forward, y left, z up"),
         "conversions": list(meta.get("conversions", [])),
         "warnings": list(meta.get("warnings", [])),
@@ -286,11 +353,10 @@ def _native_info(path: Path, trial) -> dict:
 def _mot_info(path: Path) -> dict:
     table, header = read_mot(path)
     t = table["time"].to_numpy()
-    dt = np.diff(t)
-    rate = float(1.0 / np.median(dt)) if np.all(dt > 0) else None
+    rate = header.get("sample_rate")
     warnings = list(header["warnings"])
     if rate is None:
-        warnings.append("time is not strictly increasing")
+        warnings.append("time is not evenly sampled")
     deg = str(header.get("inDegrees", "")).strip().lower()
     units = {"yes": "deg (rotational coordinates)", "no": "rad (rotational coordinates)"}.get(
         deg, "not stated (no inDegrees line)")
@@ -301,13 +367,15 @@ def _mot_info(path: Path) -> dict:
         "coordinate_units": units, "columns": [c for c in table.columns if c != "time"],
         "n_points": 0, "point_labels": [], "landmarks": [],
         "analog_rate": None, "analog_labels": [], "analog_units": [], "n_analog_samples": 0,
-        "events": [], "invalid_points": {}, "dropped_points": {}, "frame": None,
-        "conversions": [], "warnings": warnings,
+        "events": [], "invalid_points": {}, "frame": None,
+        "conversions": [], "warnings": warnings, "time_base": header.get("time_base"),
+        "note": header.get("coordinates_note"),
         "header": {k: v for k, v in header.items() if k not in ("warnings",)},
     }
 
 
-def file_info(path: str | os.PathLike, *, mapping=None, frame: str | None = None) -> dict:
+def file_info(path: str | os.PathLike, *, mapping=None, frame: str | None = None,
+              preset: str | None = None, units: str | None = None) -> dict:
     """Summary of a supported file (rates, frames, units, labels, events).
 
     Parameters
@@ -328,7 +396,8 @@ def file_info(path: str | os.PathLike, *, mapping=None, frame: str | None = None
         ``landmarks``, ``analog_rate`` (Hz or None), ``analog_labels``,
         ``analog_units``, ``n_analog_samples``, ``events`` (list of dicts
         ``context``, ``label``, ``time``, ``description``),
-        ``invalid_points`` (label -> invalid frames), ``dropped_points``,
+        ``invalid_points`` (label -> invalid frames), ``gaps`` (rows of
+        :func:`skatesim.gaps.point_gap_table`), ``renamed_labels``, ``forces``,
         ``frame``, ``conversions``, ``warnings``; ``.mot`` adds ``columns``,
         ``coordinate_units`` and ``header``.
 
@@ -339,9 +408,9 @@ def file_info(path: str | os.PathLike, *, mapping=None, frame: str | None = None
     """
     path = Path(path)
     suf = _suffix(path)
-    if suf in (".mot", ".sto"):
+    if suf in (".mot", ".sto") and not _is_grf(path):
         return _mot_info(path)
-    return read_any(path, mapping=mapping, frame=frame)[2]
+    return read_any(path, mapping=mapping, frame=frame, preset=preset, units=units).info
 
 
 def _labels(labels, units=None) -> str:
@@ -355,19 +424,29 @@ def _labels(labels, units=None) -> str:
 
 def format_info(info: Mapping) -> str:
     """Short human-readable text of a :func:`file_info` dict (several lines, no trailing newline)."""
-    fmt = {"c3d": "C3D", "trc": "TRC", "mot": "OpenSim motion", "native": "native trial"}.get(
+    fmt = {"c3d": "C3D", "trc": "TRC", "mot": "OpenSim motion", "native": "native trial",
+           "opensim-grf": "OpenSim ground reaction forces"}.get(
         info.get("format"), str(info.get("format")))
     out = [f"{info.get('path')} ({fmt})"]
     rate = info.get("point_rate")
     t0, dur = info.get("time_start", 0.0), info.get("duration", 0.0)
     span = f"{t0:.6g} to {t0 + dur:.6g} s"
-    if info.get("format") == "mot":
+    if info.get("format") == "opensim-grf":
+        out.append(f"  forces:    {info.get('n_plates')} plate(s) at {info.get('force_rate'):.6g} Hz, "
+                   f"{info.get('n_samples')} samples ({span})")
+        for pl in info.get("plates", []):
+            prefix = pl.get("prefix") or "(no prefix)"
+            out.append(f"  plate {pl['plate']}:   OpenSim columns {prefix}ground_force_* -> "
+                       f"plate{pl['plate']}_force/cop/moment_x,y,z")
+        out.append(f"  frame:     {info.get('frame')}")
+    elif info.get("format") == "mot":
         out.append(f"  rows:      {info['n_frames']} at {rate:.6g} Hz ({span})" if rate
                    else f"  rows:      {info['n_frames']} ({span})")
         out.append(f"  units:     {info.get('coordinate_units')}; translations in m")
         out.append(f"  columns:   {_labels(info.get('columns', []))}")
     else:
-        out.append(f"  points:    {info.get('n_points')} at {rate:.6g} Hz, {info['n_frames']} "
+        rate_text = f"{rate:.6g} Hz" if rate else "an uneven rate"
+        out.append(f"  points:    {info.get('n_points')} at {rate_text}, {info['n_frames']} "
                    f"frames ({span})")
         units = info.get("point_units")
         out.append(f"  units:     {units}" + ("" if units and units.startswith("m ") or units == "m"
@@ -398,10 +477,32 @@ def format_info(info: Mapping) -> str:
         items = ", ".join(f"{k} ({v})" for k, v in list(inv.items())[:_FEW_LABELS])
         more = f", ... ({len(inv)} in total)" if len(inv) > _FEW_LABELS else ""
         out.append(f"  invalid:   {len(inv)} point(s) with invalid frames: {items}{more}")
-    dropped = info.get("dropped_points") or {}
-    if dropped:
-        out.append(f"  dropped:   {len(dropped)} point(s) left out of a conversion: "
-                   f"{_labels(list(dropped))}")
+    for r in info.get("renamed_labels") or []:
+        at = f"marker {r['index']} " if r.get("index") is not None else ""
+        out.append(f"  renamed:   {at}{r['label']!r} -> {r['name']!r} (duplicate label)")
+    forces = info.get("forces") or {}
+    if forces and info.get("format") != "opensim-grf":
+        kinds = {p.get("plate"): p.get("type") for p in info.get("force_plates") or []}
+        peaks = ", ".join(f"plate {k} (type {kinds[k]}) {v:.4g} N" if kinds.get(k) else f"plate {k} {v:.4g} N"
+                          for k, v in enumerate(forces.get("peak_force_z", []), start=1) if v is not None)
+        out.append(f"  forces:    {forces.get('n_plates')} plate(s) at {forces.get('rate'):.6g} Hz as "
+                   f"plate{{k}}_force/cop/moment_x,y,z (N, m, N m); peak |F_z|: {peaks or 'none'}")
+        if info.get("force_moment"):
+            out.append(f"  moments:   {info['force_moment']}")
+    gaps = info.get("gaps")
+    if gaps:
+        n_pts = len({g["signal"] for g in gaps})
+        out.append(f"  gaps:      {len(gaps)} gap(s) in {n_pts} signal(s) (NaN kept; --fill-gaps SECONDS "
+                   "fills interior ones):")
+        out += ["    " + line for line in format_gap_table(gaps, limit=15).splitlines()]
+    elif gaps is not None:
+        out.append("  gaps:      none")
+    if info.get("gap_filling"):
+        out.append(f"  filled:    {describe_filled(info['gap_filling'], info.get('gap_fill_limit_s'))}")
+    if info.get("time_base"):
+        out.append(f"  time base: {info['time_base']}")
+    if info.get("note"):
+        out.append(f"  note:      {info['note']}")
     for c in info.get("conversions") or []:
         out.append(f"  converted: {c}")
     for w in info.get("warnings") or []:
@@ -420,14 +521,82 @@ def _analog_csv(analog) -> str:
     return buf.getvalue()
 
 
+def parse_align(value: str | None):
+    """``xcorr``, ``event:LABEL`` or ``offset:SECONDS`` -> (kind, argument).
+
+    Raises
+    ------
+    ParameterError
+        Anything else.
+    """
+    text = (value or "xcorr").strip()
+    kind, _, arg = text.partition(":")
+    if kind == "xcorr" and not arg:
+        return "xcorr", None
+    if kind == "event" and arg:
+        return "event", arg
+    if kind == "offset":
+        try:
+            return "offset", float(arg)
+        except ValueError:
+            pass
+    raise ParameterError(f"--align must be xcorr, event:LABEL or offset:SECONDS (forces + offset = "
+                         f"kinematic clock), got {value!r}")
+
+
+def join_forces(points, force_path: str | os.PathLike, *, align: str | None = None, mass: float | None = None,
+                com: str | None = None, frame: str | None = None, fill_gaps: float | None = None):
+    """Join the force signals of another file onto the time base of `points`.
+
+    Parameters
+    ----------
+    points : Trial
+        The kinematic trial (its clock is kept).
+    force_path : path-like
+        A file with force signals: C3D with force plates, OpenSim GRF
+        ``.mot``/``.sto`` or a native CSV of ``plate{k}_force_*`` channels.
+    align : str, optional
+        ``xcorr`` (default: m·(a_z + g) of `com` against the total vertical
+        force), ``event:LABEL`` (an event both files hold) or ``offset:SECONDS``.
+    mass : float, optional
+        kg, for ``xcorr`` (default: the trial's ``mass``).
+    com : str, optional
+        Point or signal whose height stands for the centre of mass (``xcorr``).
+
+    Returns
+    -------
+    (Trial, dict)
+        The joined trial and the report of :func:`skatesim.signals.align.join`.
+    """
+    from skatesim.signals.align import given_offset, join, offset_from_event, offset_from_xcorr
+
+    kind, arg = parse_align(align)
+    frec = read_any(force_path, frame=frame, fill_gaps=fill_gaps)
+    forces = frec.forces if frec.forces is not None else frec.points
+    if forces is None or not any(c.startswith("plate") for c in forces.columns):
+        raise TrialFormatError(f"{force_path}: no force signals (plate1_force_x ...) to join; give a C3D "
+                               "with force platforms, an OpenSim GRF .mot/.sto or a CSV of plate channels")
+    if frec.info.get("events") and "events" not in forces.metadata:
+        forces = forces.with_metadata(events=frec.info["events"])
+    if kind == "offset":
+        offset = given_offset(arg)
+    elif kind == "event":
+        offset = offset_from_event(points, forces, arg)
+    else:
+        offset = offset_from_xcorr(points, forces, mass=mass, **({"com": com} if com else {}))
+    return join(points, forces, offset=offset)
+
+
 def convert(path: str | os.PathLike, out_csv: str | os.PathLike, *, mapping=None,
-            frame: str | None = None, fill_gaps: float | None = None) -> list[Path]:
-    """Convert a C3D / TRC (or native) file into the native trial format.
+            frame: str | None = None, fill_gaps: float | None = None, forces=None,
+            align: str | None = None, mass: float | None = None, com: str | None = None,
+            preset: str | None = None, units: str | None = None) -> list[Path]:
+    """Convert a C3D, TRC, OpenSim GRF (or native) file into the native trial format.
 
     Parameters
     ----------
     path : path-like
-        Input ``.c3d``, ``.trc`` or ``.csv``.
+        Input ``.c3d``, ``.trc``, ground-reaction ``.mot``/``.sto`` or ``.csv``.
     out_csv : path-like
         ``NAME.csv`` (or ``NAME``); its folder is created if needed.
     mapping : mapping or path-like, optional
@@ -435,16 +604,22 @@ def convert(path: str | os.PathLike, out_csv: str | os.PathLike, *, mapping=None
     frame : str, optional
         Axes of the input (see :func:`read_any`); default: not rotated.
     fill_gaps : float, optional
-        Longest interior gap to interpolate, s; C3D points with longer gaps
-        are left out (listed in the sidecar's ``dropped_points``).
+        Longest interior gap to interpolate, s. Every marker is kept; what is
+        not filled stays empty (NaN) and is listed in the sidecar's ``gaps``.
+    forces, align, mass, com : optional
+        A second file whose force signals are joined onto the points' time
+        base (:func:`join_forces`); the sidecar's ``alignment`` records the
+        clock offset, how it was found, its quality and the resampling filter.
 
     Returns
     -------
     list of Path
-        ``NAME.csv``, ``NAME.json`` and, with analog channels,
-        ``NAME.analog.csv`` (``time`` in s and one column per channel at the
-        analog rate; the sidecar's ``analog`` entry gives file, rate, labels
-        and units).
+        ``NAME.csv`` + ``NAME.json`` (the points, or the forces of a file that
+        has no points); with force plates beside points ``NAME.forces.csv`` +
+        ``NAME.forces.json`` (a native trial at the plates' rate); with analog
+        channels ``NAME.analog.csv`` (``time`` in s and one column per channel
+        at the analog rate; the sidecar's ``analog`` entry gives file, rate,
+        labels and units).
 
     Raises
     ------
@@ -455,7 +630,7 @@ def convert(path: str | os.PathLike, out_csv: str | os.PathLike, *, mapping=None
     -----
     All files are written through :func:`skatesim.io.atomic.atomic_output_dir`:
     staged, then moved into place; on failure nothing is left (nor any output
-    folder this call created).
+    folder this call created). The input file is never overwritten.
     The native format's sidecar always states the project frame; if the
     input's axes were not converted (``frame`` not given for a C3D file), the
     sidecar says so in ``frame_note`` and ``source_frame``.
@@ -465,28 +640,56 @@ def convert(path: str | os.PathLike, out_csv: str | os.PathLike, *, mapping=None
         stem = out.name[: -len(out.suffix)]
     else:
         stem = out.name
-    if stem.endswith(".analog"):
-        raise ParameterError(f"{out}: the output name must not end in '.analog' (reserved for "
-                             "the analog channels file)")
+    for reserved in (".analog", ".forces"):
+        if stem.endswith(reserved):
+            raise ParameterError(f"{out}: the output name must not end in {reserved!r} (reserved for "
+                                 "the files written beside the trial)")
     if not stem:
         raise ParameterError(f"{out}: give an output name NAME.csv")
-    trial, analog, info = read_any(path, mapping=mapping, frame=frame, fill_gaps=fill_gaps)
+    rec = read_any(path, mapping=mapping, frame=frame, fill_gaps=fill_gaps, preset=preset, units=units)
+    info = rec.info
+    trial = rec.points if rec.points is not None else rec.forces
+    plates = rec.forces if rec.points is not None else None
+    analog = rec.analog
+    if forces is not None:
+        if rec.points is None:
+            raise ParameterError(f"{path}: has no points to join forces onto; give the kinematic file first")
+        trial, _ = join_forces(trial, forces, align=align, mass=mass, com=com, fill_gaps=fill_gaps)
+    elif align is not None:
+        raise ParameterError("--align needs --forces FILE (the force recording to join)")
+    forces = plates
     folder = out.parent.resolve() if str(out.parent) else Path.cwd()
     names = [f"{stem}.csv", f"{stem}.json"]
+    if forces is not None:
+        names += [f"{stem}.forces.csv", f"{stem}.forces.json"]
+    if analog is not None:
+        names.append(f"{stem}.analog.csv")
+    source = Path(path).resolve()
+    if any((folder / n).resolve() == source for n in names):
+        from skatesim.errors import OutputError
+
+        raise OutputError(f"{out}: converting would overwrite the input file {path}; give another --out name")
+    extra: dict[str, Any] = {"source_file": str(Path(path)), "gaps": info.get("gaps", [])}
+    for key in ("renamed_labels", "never_valid", "gap_filling", "gap_fill_limit_s", "time_base"):
+        if info.get(key):
+            extra[key] = info[key]
     with atomic_output_dir(folder) as stage:
         if analog is not None:
-            names.append(f"{stem}.analog.csv")
             ana = info.get("analog_units") or []
             cols = [c for c in analog.columns if c != "time"]
-            trial = trial.with_metadata(analog={
-                "file": names[2], "rate": info.get("analog_rate"),
+            extra["analog"] = {
+                "file": names[-1], "rate": info.get("analog_rate"),
                 "n_samples": len(analog),
                 "channels": [{"column": c, "label": lab, "unit": u}
                              for c, lab, u in zip(cols, info.get("analog_labels", []), ana)],
                 "scale_offset": "(raw - OFFSET) * SCALE * GEN_SCALE applied (ezc3d)",
-            })
-        trial = trial.with_metadata(source_file=str(Path(path)))
-        write_trial(trial, stage / names[0])
+            }
+        if forces is not None:
+            extra["forces"] = {"file": names[2], "rate": float(forces.sample_rate),
+                               "columns": forces.columns, **(info.get("forces") or {})}
+            write_trial(forces.with_metadata(source_file=str(Path(path)), points_file=names[0]),
+                        stage / names[2])
+        write_trial(trial.with_metadata(**extra), stage / names[0])
         if analog is not None:
-            (stage / names[2]).write_text(_analog_csv(analog), encoding="utf-8")
+            (stage / names[-1]).write_text(_analog_csv(analog), encoding="utf-8")
     return [folder / n for n in names]
