@@ -44,3 +44,12 @@ def test_unsupported_c3d_is_refused_without_output(tmp_path, capsys):
     assert main(["convert", str(DATA / "walk_sgi_real.c3d"), "--out", str(tmp_path / "x" / "s.csv")]) == 2
     assert "SGI/MIPS" in capsys.readouterr().err
     assert not (tmp_path / "x" / "s.csv").exists()
+
+
+def test_convert_into_an_existing_folder_takes_the_inputs_name(tmp_path, capsys):
+    folder = tmp_path / "converted"
+    folder.mkdir()
+    assert main(["convert", str(DATA / "walk_pc_real.c3d"), "--out", str(folder)]) == 0
+    assert sorted(p.name for p in folder.iterdir()) == ["walk_pc_real.analog.csv", "walk_pc_real.csv",
+                                                        "walk_pc_real.json"]
+    assert read_trial(folder / "walk_pc_real.csv").sample_rate == pytest.approx(50.0)

@@ -598,11 +598,14 @@ def convert(path: str | os.PathLike, out_csv: str | os.PathLike, *, mapping=None
     path : path-like
         Input ``.c3d``, ``.trc``, ground-reaction ``.mot``/``.sto`` or ``.csv``.
     out_csv : path-like
-        ``NAME.csv`` (or ``NAME``); its folder is created if needed.
+        ``NAME.csv`` (or ``NAME``); its folder is created if needed. An
+        existing folder gets ``INPUT_STEM.csv`` inside it.
     mapping : mapping or path-like, optional
         Marker -> landmark names, or a mapping file (:mod:`skatesim.io.mapping`).
     frame : str, optional
         Axes of the input (see :func:`read_any`); default: not rotated.
+    preset, units : str, optional
+        Keypoint preset and C3D length unit (see :func:`read_any`).
     fill_gaps : float, optional
         Longest interior gap to interpolate, s. Every marker is kept; what is
         not filled stays empty (NaN) and is listed in the sidecar's ``gaps``.
@@ -636,6 +639,8 @@ def convert(path: str | os.PathLike, out_csv: str | os.PathLike, *, mapping=None
     sidecar says so in ``frame_note`` and ``source_frame``.
     """
     out = Path(out_csv)
+    if out.is_dir():  # an existing folder: the trial takes the input's name inside it
+        out = out / f"{Path(path).stem}.csv"
     if out.suffix.lower() == ".csv":
         stem = out.name[: -len(out.suffix)]
     else:
