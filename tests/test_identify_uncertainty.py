@@ -5,7 +5,7 @@ Split from test_identify.py with test_identify_fit.py and test_identify_studies.
 
 import pytest
 
-from skatesim.identify.fit import combined_uncertainty, fit_parameters, noise_bootstrap
+from skatesim.identify.fit import combined_uncertainty, fit_parameters, identifiability, noise_bootstrap
 from skatesim.models import three_mass_2d as M
 from skatesim.virtual.skater import RIDERS
 
@@ -30,5 +30,18 @@ def test_noisy_fit_within_tolerance_and_uncertainty_covers(noisy):
     for name in ("alpha", "k1"):
         assert unc[name] > 0
         assert abs(fit.fitted[name] - getattr(TRUE, name)) < 3 * unc[name]
+    # With positions, lean and forces, alpha and k1 are identified: nothing is flagged.
+    assert identifiability(fit.fitted, unc, fit.bounds, trial.columns) == []
     # The bootstrap saw noise of the size in the data.
     assert boot["noise"]["position_m"] == pytest.approx(0.005, rel=0.3)
+
+
+@pytest.mark.slow
+def test_drag_and_friction_together_are_named_as_not_identified(noisy):
+    """At a steady speed air drag k1 v^2 and friction mu m g act alike: fitted together, neither is
+    identified, and the fit says so and what would separate them (a glide test)."""
+    trial, inputs = noisy
+    fit = fit_parameters(M, inputs, TRUE, ["k1", "mu"])
+    rows = identifiability(fit.fitted, combined_uncertainty(fit, None), fit.bounds, trial.columns)
+    assert {r["parameter"] for r in rows} == {"k1", "mu"}
+    assert all(r["share"] >= 0.25 and "glide" in r["message"] for r in rows)

@@ -202,7 +202,7 @@ def analyze(trial, *, model="three-mass-2d", overrides: dict | None = None, fit=
     inputs, trial, window_record = inputs_on_window(mod, trial, window, **in_opts)
     fit_summary = None
     if fit:
-        from .identify.fit import combined_uncertainty, fit_parameters, noise_bootstrap
+        from .identify.fit import combined_uncertainty, fit_parameters, identifiability, noise_bootstrap
 
         substeps = steps["simulate"].get("substeps", 1)
         fitres = fit_parameters(mod, inputs, params, list(fit), substeps=substeps)
@@ -214,6 +214,7 @@ def analyze(trial, *, model="three-mass-2d", overrides: dict | None = None, fit=
         fit_summary["uncertainty"] = unc
         fit_summary["bootstrap"] = boot
         fit_summary["n_simulations_total"] = fitres.n_simulations + (boot["n_simulations"] if boot else 0)
+        fit_summary["not_identified"] = identifiability(fitres.fitted, unc, fitres.bounds, trial.columns)
         for name, value in fitres.fitted.items():
             provenance[name] = {"value": value, "unit": provenance[name]["unit"],
                                 "source": f"fitted (J_min), ± {unc[name]:.2g} (1 SD)",
@@ -226,6 +227,8 @@ def analyze(trial, *, model="three-mass-2d", overrides: dict | None = None, fit=
     results = result.table
     t = np.asarray(result.t, float)
     warnings = list(trial.metadata.get("warnings", [])) + list(own.pop("warnings", []))
+    if fit_summary is not None:
+        warnings += [row["message"] for row in fit_summary["not_identified"]]
     summary = {
         "skatesim_version": __version__,
         "model": mod.name,

@@ -372,3 +372,72 @@ def combined_uncertainty(fit: FitResult, boot: dict | None) -> dict:
         ses = [s for s in ses if s is not None and np.isfinite(s)]
         out[n] = float(np.hypot(max(ses) if ses else 0.0, bias))
     return out
+
+
+#: A fitted parameter counts as not identified when one standard deviation spans at least this
+#: share of its fit range: its +-2 SD interval then covers the whole range, so the data have not
+#: narrowed it down.
+NOT_IDENTIFIED_SHARE = 0.25
+
+#: What identifies each parameter, and the trial signals that carry that information.
+_IDENTIFIED_BY = {
+    "alpha": ("the share of the weight on the active skate shows in the skate forces and the lean",
+              ("skate_l_normal", "skate_r_normal", "skate_l_lean", "skate_r_lean"),
+              "add skate normal forces (skate_l_normal, skate_r_normal) and lean angles (skate_l_lean, skate_r_lean)"),
+    "eta": ("the share of the mass on the active skate shows in the skate forces and the body height",
+            ("skate_l_normal", "skate_r_normal", "body_z"),
+            "add skate normal forces (skate_l_normal, skate_r_normal) and the body height (body_z)"),
+    "k1": ("air drag is told apart from friction by how the resistance grows with speed",
+           (), "add a glide test (skatesim glide) or trials at clearly different speeds"),
+    "mu": ("ice friction is told apart from air drag by a glide at low and high speed",
+           (), "add a glide test (skatesim glide)"),
+}
+
+
+def identifiability(fitted, uncertainty: dict, bounds: dict, columns=()) -> list[dict]:
+    """The fitted parameters the data do not identify, with what would identify them.
+
+    Parameters
+    ----------
+    fitted : iterable of str
+        Names of the fitted parameters.
+    uncertainty : dict of str to float
+        Their combined uncertainty (1 SD, :func:`combined_uncertainty`), in their units.
+    bounds : dict of str to (float, float)
+        Their fit ranges (:func:`skatesim.parameters.fit_bounds`).
+    columns : iterable of str
+        The trial's signals, to say which of the identifying ones are missing.
+
+    Returns
+    -------
+    list of dict
+        One per parameter whose SD is at least :data:`NOT_IDENTIFIED_SHARE` of its range:
+        ``parameter``, ``sd``, ``range``, ``share`` (SD / range width) and ``message`` (one line).
+
+    Examples
+    --------
+    >>> rows = identifiability(["alpha", "k1"], {"alpha": 0.48, "k1": 0.004},
+    ...                        {"alpha": (0.0, 1.0), "k1": (0.1, 0.3)}, ["body_x", "body_y"])
+    >>> [r["parameter"] for r in rows], rows[0]["message"].split(";")[0]
+    (['alpha'], 'alpha is not identified by positions alone (± 0.48 (1 SD) over its fit range 0-1)')
+    """
+    have = set(columns)
+    out = []
+    for name in fitted:
+        sd = uncertainty.get(name)
+        lo, hi = bounds.get(name, (None, None))
+        if sd is None or lo is None or not np.isfinite(sd) or hi <= lo:
+            continue
+        share = float(sd) / float(hi - lo)
+        if share < NOT_IDENTIFIED_SHARE:
+            continue
+        why, signals, advice = _IDENTIFIED_BY.get(
+            name, ("the trial's signals barely change with it", (), "measure a quantity it acts on"))
+        missing = [c for c in signals if c not in have]
+        if signals and not missing:
+            advice = "the identifying signals are there but too noisy or too short: a longer trial would help"
+        what = "positions alone" if not any(c in have for c in signals) and signals else "this trial"
+        out.append({"parameter": name, "sd": float(sd), "range": [float(lo), float(hi)], "share": share,
+                    "message": f"{name} is not identified by {what} (± {sd:.2g} (1 SD) over its fit range "
+                               f"{lo:g}-{hi:g}); {why}: {advice}"})
+    return out
