@@ -40,7 +40,8 @@ def test_momentum_balance_of_the_leg_recomputed_from_the_results(left, params):
     drag = T[["drag_x", "drag_y", "drag_z"]].to_numpy()
     rhs = F + (m["lower_leg"] + m["upper_leg"]) * np.array([0.0, 0.0, -params.g]) + drag
     err = np.abs(lhs - rhs)[2:-2]            # one-sided differences at the ends
-    assert err.max() < 0.01 * np.abs(rhs).max()
+    # finite-difference error, largest in the ball knee's steep fall of the last 20 ms (7.7 N at 5 ms)
+    assert err.max() < 0.01 * T["force_resultant"].max()
     # the resultant is the magnitude of the components, and the leg's force on the ski is its opposite
     np.testing.assert_allclose(T["force_resultant"], np.linalg.norm(F, axis=1), rtol=1e-12)
     np.testing.assert_allclose(T[["leg_on_ski_x", "leg_on_ski_y", "leg_on_ski_z"]].to_numpy(), -F, atol=1e-9)
@@ -75,9 +76,14 @@ def test_constraints_hold_and_the_geometry_is_kept(left, params):
     np.testing.assert_allclose(T["ski_com_z"], params.track_vertical_rate * T["time"], atol=1e-6)
 
 
-def test_c17_prescribes_the_thigh_angle_of_table_4_and_is_an_internal_knee_torque(left):
-    """With C9-C17 the thigh has phi3 = phi2, theta3 = theta2 (hinge) and psi3 = psi3_fitted(t)."""
-    mech = left.mechanics
+@pytest.fixture(scope="module")
+def hinge(params):
+    return inv.simulate(bruzzo2016_inputs("l"), params, h=H, knee="hinge")
+
+
+def test_c17_prescribes_the_thigh_angle_of_table_4_and_is_an_internal_knee_torque(hinge):
+    """With the hinge knee (C12-C17) the thigh has phi3 = phi2, theta3 = theta2 and psi3 = psi3_fitted(t)."""
+    mech = hinge.mechanics
     inputs = bruzzo2016_inputs("l")
     t = mech.t
     np.testing.assert_allclose(mech.coordinate("upper_leg_phi3"), inputs.upper_leg[2](t), atol=1e-6)

@@ -148,7 +148,9 @@ def _d2(t, x):
 
 def test_newton_euler_of_the_three_bodies_on_the_inverse_results():
     p = inv.resolve_params()[0]
-    res = inv.simulate(bruzzo2016_inputs("l"), p, h=5e-3)
+    # 2.5 ms: with the ball knee (the default) the resultant falls steeply at the end of the push, and
+    # the check's own second differences at 5 ms err by 7.7 N there (2.0 N at 2.5 ms)
+    res = inv.simulate(bruzzo2016_inputs("l"), p, h=2.5e-3)
     T, m = res.table, res.masses
     t = T["time"].to_numpy()
     dP = sum(m[b] * _d2(t, T[[f"{b}_com_{a}" for a in "xyz"]].to_numpy()) for b in inv.BODIES)

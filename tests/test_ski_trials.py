@@ -172,7 +172,7 @@ def test_measured_forces_on_their_own_time_base_are_interpolated_onto_the_trial(
     full = pd.DataFrame({"time": [-1.0, 1.0], "binding_force_lateral": [1.0, 1.0]})
     assert inv.MEASURED_FLAG not in inv.with_measured_forces(trial16, full)
     bad = [
-        (pd.DataFrame({"t": tm, "force_resultant": tm}), "no 'time'"),
+        (pd.DataFrame({"clock": tm, "force_resultant": tm}), "no 'time'"),
         (pd.DataFrame({"time": tm, "force": tm}), "none of the force columns"),
         (pd.DataFrame({"time": tm[::-1], "force_resultant": tm}), "strictly increasing"),
         (pd.DataFrame({"time": tm + 10, "force_resultant": tm}), "does not overlap"),

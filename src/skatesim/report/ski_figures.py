@@ -58,12 +58,26 @@ def fig_ski_forces(results, weight: float, paper_marks=(), measured=None) -> Fig
     paper_marks : sequence of (time, label)
         Times the paper names (dwell, push), drawn as dashed lines.
     measured : DataFrame, optional
-        ``time`` and ``force_resultant_measured`` (N).
+        ``time`` and ``force_resultant_measured`` (N); drawn if present: the
+        band of the printed precision ``force_resultant_band_{min,max,p05,p95}``
+        and the other knee's run ``force_resultant_{knee}_knee``.
     """
     fig = _new_figure(9.0, 4.4)
     ax = fig.subplots()
     t = results["time"].to_numpy()
+    if measured is not None and "force_resultant_band_min" in measured:
+        tm = measured["time"].to_numpy()
+        ax.fill_between(tm, measured["force_resultant_band_min"], measured["force_resultant_band_max"],
+                        color=SIM_COLOR, alpha=0.12, lw=0, label="printed-precision band (min-max)")
+        ax.fill_between(tm, measured["force_resultant_band_p05"], measured["force_resultant_band_p95"],
+                        color=SIM_COLOR, alpha=0.22, lw=0, label="printed-precision band (5-95 %)")
     ax.plot(t, results["force_resultant"], color=SIM_COLOR, lw=1.6, label="model")
+    if measured is not None:
+        for col in measured.columns:
+            if col.startswith("force_resultant_") and col.endswith("_knee"):
+                knee = col[len("force_resultant_"):-len("_knee")]
+                ax.plot(measured["time"], measured[col], color="tab:brown", lw=1.0, ls="--",
+                        label=f"model, {knee} knee")
     if measured is not None and "force_resultant_fourier" in measured:
         ax.plot(measured["time"], measured["force_resultant_fourier"], color="tab:gray", lw=1.0, ls=":",
                 label="Fourier fit (eq. 22)")

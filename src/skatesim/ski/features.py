@@ -8,14 +8,18 @@ functions find such features objectively in a sampled curve:
 * :func:`extrema` - interior local maxima and minima;
 * :func:`dwells` - plateaus: interior local minima of ``|dF/dt|`` where the
   curve is nearly flat compared with its typical slope, maxima and minima
-  included (a flat top or bottom is a dwell too).
+  included (a flat top or bottom is a dwell too);
+* :func:`push_features` - the features of the paper's resultant: the
+  touch-down peak, the push peak and the **dwell, the minimum of the curve
+  between those two peaks** (not a shoulder on a flank), with the low
+  stretch around it.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["extrema", "dwells", "nearest"]
+__all__ = ["extrema", "dwells", "nearest", "push_features"]
 
 
 def extrema(t, y, *, min_prominence: float = 0.0) -> dict:
@@ -87,3 +91,66 @@ def nearest(points, target: float):
     if not points:
         return None
     return min(points, key=lambda p: abs(p[0] - target))
+
+
+def push_features(t, y, *, min_prominence: float = 0.0, stretch: float | None = None) -> dict:
+    """Touch-down peak, dwell and push peak of a push's resultant force (Bruzzo et al. (Sports Eng.) section 3).
+
+    * touch-down peak: the first interior local maximum (of at least
+      ``min_prominence``);
+    * push peak: the highest interior local maximum after it; ``None`` when
+      the curve has none (it rises to the end of the record, or falls
+      monotonically);
+    * dwell: the **minimum of the curve between the touch-down peak and the
+      push peak** (with no push peak: between the touch-down peak and the
+      highest later sample, which may be the last one);
+    * low stretch: the contiguous samples around the dwell within
+      ``stretch`` of its value.
+
+    Parameters
+    ----------
+    t, y : array_like, shape (N,)
+        Times (s) and the resultant force (N).
+    min_prominence : float
+        Ignore smaller peaks (units of ``y``).
+    stretch : float, optional
+        Height above the dwell that still counts as the low stretch (units of
+        ``y``); default ``min_prominence`` (or 5 % of the range of ``y``).
+
+    Returns
+    -------
+    dict
+        ``touchdown_peak``, ``push_peak``, ``dwell``: ``(t, y)`` or None;
+        ``low_stretch``: ``(t_start, t_end)`` or None.
+    """
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(y, dtype=float)
+    peaks = extrema(t, y, min_prominence=min_prominence)["maxima"]
+    out = {"touchdown_peak": None, "push_peak": None, "dwell": None, "low_stretch": None}
+    if not peaks:
+        return out
+    td = peaks[0]
+    out["touchdown_peak"] = td
+    later = [p for p in peaks[1:]]
+    i0 = int(np.searchsorted(t, td[0]))
+    if later:
+        push = max(later, key=lambda p: p[1])
+        out["push_peak"] = push
+        i1 = int(np.searchsorted(t, push[0]))
+    else:
+        i1 = i0 + int(np.argmax(y[i0:]))
+    if i1 - i0 < 2:
+        return out
+    k = i0 + 1 + int(np.argmin(y[i0 + 1:i1]))
+    out["dwell"] = (float(t[k]), float(y[k]))
+    if stretch is None:
+        stretch = min_prominence if min_prominence > 0 else 0.05 * float(np.ptp(y))
+    low = y <= y[k] + stretch
+    a = k
+    while a > i0 and low[a - 1]:
+        a -= 1
+    b = k
+    while b < i1 and low[b + 1]:
+        b += 1
+    out["low_stretch"] = (float(t[a]), float(t[b]))
+    return out

@@ -16,12 +16,20 @@ C2      ``R_1^1 sin phi^1 - R_2^1 cos phi^1``           ``PointOnLine`` at the s
 C3-C5   ski angles constant                             ``FixedAngles (phi^1, 0, 0)``
 C6-C8   spherical ankle                                 ``Spherical``
 C9-11   prescribed lower-leg Euler angles (Table 3)     ``PrescribedAngles``
-C12-16  revolute knee, axis = body y axes               ``Revolute``
-C17     printed ``psi^2 - psi^2_fitted`` (= C11)        ``RelativeAngle``: ``psi^3 - psi^2 = kappa(t)``
+C12-16  revolute knee, axis = body y axes               ``knee="ball"`` (default): ``Spherical`` knee (3) and
+C17     printed ``psi^2 - psi^2_fitted`` (= C11)        ``PrescribedAngles`` of the thigh, Table 4 (3);
+                                                        ``knee="hinge"``: ``Revolute`` (5) and ``RelativeAngle``
+                                                        ``psi^3 - psi^2 = kappa(t)`` (1)
 ======  ==============================================  ==========================================
 
-with ``kappa = psi^3_fitted - psi^2_fitted`` (Tables 3-4), the knee
-rotation about the hinge (why: :mod:`skatesim.ski.joints`). Forces
+The paper's revolute knee makes the thigh's roll and heading equal the
+shank's and throws Table 4's ``phi^3``, ``theta^3`` away, but the published
+tables are not hinge-consistent (``theta^3 - theta^2`` is 26 deg at
+touch-down): the default ball knee prescribes all three thigh angles (still
+17 equations and one free motion, the glide) and gives the paper's curve;
+the hinge (``knee="hinge"``, with ``kappa = psi^3_fitted - psi^2_fitted``,
+the knee rotation about the hinge, :mod:`skatesim.ski.joints`) is kept for
+comparison. Forces
 (eqs. 18-21): gravity on all bodies, snow friction ``mu N`` on the ski
 against its sliding (``N`` the snow's normal reaction, solved together with
 the motion, :class:`~skatesim.ski.forces.CoupledSnowFriction`), and air drag
@@ -71,7 +79,6 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
-import os
 from dataclasses import dataclass, field
 from typing import ClassVar
 
@@ -120,7 +127,7 @@ MEASURED_FLAG = "binding_force_flag"
 
 __all__ = ["NAME", "InverseParams", "PARAMETER_INFO", "resolve_params", "InverseInputs", "InverseResult",
            "inputs_from", "with_measured_forces", "body_elements", "build_system", "simulate", "mirror_angles",
-           "to_paper_frame", "from_paper_frame", "segment_directions", "RESULT_COLUMNS", "TRIAL_COLUMNS",
+           "to_paper_frame", "from_paper_frame", "segment_directions", "RESULT_COLUMNS", "TRIAL_COLUMNS", "KNEES", "check_knee",
            "FORCE_COLUMNS", "MEASURED_FORCE_COLUMNS", "MEASURED_FLAG", "MODEL", "SkiLegInverse"]
 
 
@@ -344,9 +351,10 @@ class InverseInputs:
         ``phi^2(tau), theta^2(tau), psi^2(tau)``, rad, ``f(tau, deriv=0)``
         (Table 3), ``tau`` the time from the start of the record, s.
     upper_leg : tuple of 3 callables
-        ``phi^3, theta^3, psi^3``, rad (Table 4). Only ``psi^3``
-        enters the model (the knee angle ``psi^3 - psi^2``); ``phi^3`` and
-        ``theta^3`` follow from the revolute knee and are kept for comparison.
+        ``phi^3, theta^3, psi^3``, rad (Table 4). With the ball knee (the
+        default) all three are prescribed; with ``knee="hinge"`` only
+        ``psi^3`` enters (the knee angle ``psi^3 - psi^2``), ``phi^3`` and
+        ``theta^3`` then follow from the revolute knee and are kept for comparison.
     side : {"l", "r"}
         Leg to simulate; ``"r"`` mirrors the left-leg functions (:func:`mirror_angles`).
     source : str
@@ -455,6 +463,7 @@ def inputs_from(trial, *, n_harmonics: int = 3, side: str | None = None) -> Inve
              else "left-leg record: the paper's frame",
              "fit_quality": {c: {"pearson_r": f["pearson_r"], "rms": f["rms"], "w": f["w"]} for c, f in fits.items()},
              "measured_forces": sorted(k for k in measured if k.startswith("binding_")),
+             "published_series": trial.metadata.get("published_series"),
              "measured_resultant": measured.pop("_resultant_note", None)}
     return InverseInputs(lower_leg=tuple(series[c] for c in TRIAL_COLUMNS[:3]),
                          upper_leg=tuple(series[c] for c in TRIAL_COLUMNS[3:]), side=side,
@@ -463,117 +472,16 @@ def inputs_from(trial, *, n_harmonics: int = 3, side: str | None = None) -> Inve
                          t0=t0, span=span, fits=fits, measured=measured, notes=notes)
 
 
-def _measured_forces(trial) -> dict:
-    have = [c for c in MEASURED_FORCE_COLUMNS if c in trial]
-    if not have:
-        return {}
-    out = {"time": np.asarray(trial.time, dtype=float)}
-    for c in have:
-        out[c] = np.asarray(trial[c], dtype=float)
-    comps = [f"binding_force_{k}" for k in ("propulsive", "lateral", "vertical")]
-    if "binding_force_resultant" not in out and all(c in out for c in comps):
-        out["binding_force_resultant"] = np.linalg.norm(np.column_stack([out[c] for c in comps]), axis=1)
-        out["_resultant_note"] = "binding_force_resultant: magnitude of the measured components"
-    out["valid"] = (np.asarray(trial[MEASURED_FLAG]) > 0.5) if MEASURED_FLAG in trial \
-        else np.ones(trial.n_samples, dtype=bool)
-    return out
-
-
-#: Column names of a measured-force file accepted by :func:`with_measured_forces` -> trial column.
-_MEASURED_ALIASES = {**{c: c for c in MEASURED_FORCE_COLUMNS}, **{c: f"binding_{c}" for c in FORCE_COLUMNS}}
-
-
-def with_measured_forces(trial, measured):
-    """The trial with measured binding forces added, interpolated on its time base.
-
-    Parameters
-    ----------
-    trial : Trial
-    measured : pandas.DataFrame or path-like
-        A table (or CSV file) with ``time`` (s, any time base, strictly
-        increasing) and any of :data:`MEASURED_FORCE_COLUMNS` (N) - or the
-        result names ``force_resultant, force_propulsive, force_lateral,
-        force_vertical`` - in the sign convention of the results (the force
-        of the ski on the leg: vertical positive while the leg presses down).
-
-    Returns
-    -------
-    Trial
-        With the ``binding_force_*`` columns (linear interpolation). Where the
-        measurement does not cover the trial the columns hold 0 and the 0/1
-        column :data:`MEASURED_FLAG` marks the covered samples (a trial holds
-        no NaN); the comparison uses only those. ``metadata["measured_forces"]``
-        says where they came from.
-
-    Raises
-    ------
-    ParameterError
-        Unreadable file, no ``time`` or force column, duplicated force
-        columns, non-numeric or non-finite values, times not increasing, or
-        no overlap with the trial.
-    """
-    where = "measured forces"
-    if isinstance(measured, (str, os.PathLike)):
-        where = f"measured-force file {os.fspath(measured)}"
-        if not os.path.isfile(measured):
-            raise ParameterError(f"{where}: not found")
-        try:
-            measured = pd.read_csv(measured)
-        except (ValueError, pd.errors.ParserError, UnicodeDecodeError) as exc:
-            raise ParameterError(f"{where}: not a readable CSV ({exc})") from None
-    if not isinstance(measured, pd.DataFrame):
-        raise ParameterError(f"measured forces must be a DataFrame or a CSV path, got {type(measured).__name__}")
-    cols = [str(c).strip() for c in measured.columns]
-    measured = measured.set_axis(cols, axis=1)
-    if "time" not in cols:
-        raise ParameterError(f"{where}: no 'time' column (s); columns are {cols}")
-    found = {}
-    for c in cols:
-        target = _MEASURED_ALIASES.get(c)
-        if target is None:
-            continue
-        if target in found:
-            raise ParameterError(f"{where}: columns {found[target]!r} and {c!r} are both the measured {target}")
-        found[target] = c
-    if not found:
-        raise ParameterError(f"{where}: none of the force columns {', '.join(MEASURED_FORCE_COLUMNS)} "
-                             f"(or {', '.join(FORCE_COLUMNS)}); columns are {cols}")
-
-    def numeric(c):
-        v = pd.to_numeric(measured[c], errors="coerce").to_numpy(dtype=float)
-        bad = np.flatnonzero(~np.isfinite(v))
-        if bad.size:
-            raise ParameterError(f"{where}: column {c!r} has {bad.size} empty, non-numeric or non-finite value(s) "
-                                 f"(first at data row {int(bad[0]) + 1}); remove or fill those rows")
-        return v
-
-    tm = numeric("time")
-    if tm.size < 2 or np.any(np.diff(tm) <= 0):
-        raise ParameterError(f"{where}: 'time' must have at least 2 strictly increasing values (s)")
-    t = np.asarray(trial.time, dtype=float)
-    tol = 1e-9 * max(1.0, float(np.max(np.abs(t))))
-    covered = (t >= tm[0] - tol) & (t <= tm[-1] + tol)
-    if not covered.any():
-        raise ParameterError(f"{where}: its time {tm[0]:g}-{tm[-1]:g} s does not overlap trial {trial.name!r} "
-                             f"({t[0]:g}-{t[-1]:g} s); the measured forces need the trial's clock")
-    new = {}
-    for target, c in found.items():
-        v = np.interp(t, tm, numeric(c))
-        new[target] = np.where(covered, v, 0.0)
-    if not covered.all() or MEASURED_FLAG in trial:
-        new[MEASURED_FLAG] = covered.astype(float)
-    info = {"source": where, "time_span": [float(tm[0]), float(tm[-1])], "columns": dict(found),
-            "samples_covered": int(covered.sum()), "samples": int(t.size),
-            "interpolation": "linear onto the trial's time base"}
-    return trial.with_signals(**new).with_metadata(measured_forces=info)
+# Reading, unit checks and time alignment of measured binding forces: skatesim.ski.measured.
+from .measured import _measured_forces, compare_forces, with_measured_forces  # noqa: E402
 
 
 # --------------------------------------------------------------------------- system
 class _Compiled:
     """A compiled system with its input slots and force laws (reused across runs)."""
 
-    def __init__(self, params: InverseParams, side: str):
-        self.params, self.side = params, side
+    def __init__(self, params: InverseParams, side: str, knee: str = "ball"):
+        self.params, self.side, self.knee = params, side, knee
         els = body_elements(params)
         self.elements = els
         L2, L3, ha = params.lower_leg_length, params.upper_leg_length, params.ankle_height
@@ -587,6 +495,7 @@ class _Compiled:
                        for name in BODIES}
         self.slots = [Slot(n) for n in ("phi2", "theta2", "psi2")]
         self.knee_slot = Slot("knee angle")
+        self.upper_slots = [Slot(n) for n in ("phi3", "theta3", "psi3")]
         t = sp.Symbol("t")
         constraints = [
             PointOnSurface("ski", height=params.track_vertical_rate * t, name="snow"),              # C1
@@ -594,10 +503,20 @@ class _Compiled:
             FixedAngles("ski", [heading, 0.0, 0.0], name="ski_angles"),                            # C3-C5
             Spherical("ski", self.ankle_on_ski, "lower_leg", (0.0, 0.0, 0.0), name="ankle"),       # C6-C8
             PrescribedAngles("lower_leg", self.slots, name="lower_leg_angles"),                    # C9-C11
-            Revolute("lower_leg", self.knee_on_shank, HINGE_AXIS, "upper_leg", (0.0, 0.0, 0.0),
-                     HINGE_AXIS, name="knee"),                                                      # C12-C16
-            RelativeAngle("lower_leg", "upper_leg", 2, self.knee_slot, name="knee_angle"),          # C17
         ]
+        if knee == "hinge":
+            constraints += [
+                Revolute("lower_leg", self.knee_on_shank, HINGE_AXIS, "upper_leg", (0.0, 0.0, 0.0),
+                         HINGE_AXIS, name="knee"),                                                  # C12-C16
+                RelativeAngle("lower_leg", "upper_leg", 2, self.knee_slot, name="knee_angle"),      # C17
+            ]
+        else:
+            # ball knee: the thigh follows its own three measured angles (Table 4); 3 + 3 equations
+            # replace the hinge's 5 + 1, so still 17 in all and one free motion (the glide)
+            constraints += [
+                Spherical("lower_leg", self.knee_on_shank, "upper_leg", (0.0, 0.0, 0.0), name="knee"),
+                PrescribedAngles("upper_leg", self.upper_slots, name="upper_leg_angles"),
+            ]
         self.drag = QuadraticDrag("upper_leg", els["upper_leg"].com, params.drag_k)
         self.friction = CoupledSnowFriction("ski", (0.0, 0.0, 0.0), self.line, params.mu, "snow")
         forces = [PointForce("upper_leg", self.drag, point=els["upper_leg"].com, name="drag"),
@@ -607,34 +526,75 @@ class _Compiled:
         self.drag.system = self.system
         self.friction.system = self.system
 
-    def set_inputs(self, lower, knee):
+    def set_inputs(self, lower, knee, upper=None):
         for slot, f in zip(self.slots, lower):
-            slot.fn = f
-        self.knee_slot.fn = knee
+            slot.fn = _Memo(f)
+        self.knee_slot.fn = _Memo(knee)
+        if upper is not None:
+            for slot, f in zip(self.upper_slots, upper):
+                slot.fn = _Memo(f)
+
+
+class _Memo:
+    """``f(t, deriv)`` remembering its last scalar values: one RK4 stage asks each prescribed angle for
+    the same ``(t, deriv)`` several times (constraint terms, the friction's probing solves); the
+    Fourier sums were a third of the run time. Arrays pass through."""
+
+    __slots__ = ("f", "cache")
+
+    def __init__(self, f):
+        self.f, self.cache = f, {}
+
+    def __call__(self, t, deriv: int = 0):
+        if np.ndim(t):
+            return self.f(t, deriv)
+        key = (float(t), int(deriv))
+        v = self.cache.get(key)
+        if v is None:
+            if len(self.cache) > 64:
+                self.cache.clear()
+            v = self.cache[key] = self.f(t, deriv)
+        return v
 
 
 #: Parameters that do not enter the compiled equations (set per run).
 _RUNTIME = ("mu", "drag_coefficient", "frontal_area", "air_density", "duration", "initial_speed")
 
 
-def build_system(params: InverseParams, side: str = "l") -> _Compiled:
+def build_system(params: InverseParams, side: str = "l", knee: str = "ball") -> _Compiled:
     """The compiled 3-body system for these parameters (cached per process; ~0.5 s to build).
 
-    Masses, geometry, skating angle and track are compiled in; friction,
-    drag, duration and initial speed are set per run.
+    Masses, geometry, skating angle, track and the knee (:data:`KNEES`) are
+    compiled in; friction, drag, duration and initial speed are set per run.
     """
     if side not in ("l", "r"):
         raise ParameterError(f"side must be 'l' or 'r', got {side!r}")
+    knee = check_knee(knee)
     key = dataclasses.replace(params, **{k: PARAMETER_INFO[k]["default"] for k in _RUNTIME})
-    comp = _build(key, side)
+    comp = _build(key, side, knee)
     comp.drag.k = params.drag_k
     comp.friction.mu = params.mu
     return comp
 
 
 @functools.lru_cache(maxsize=8)
-def _build(params: InverseParams, side: str) -> _Compiled:
-    return _Compiled(params, side)
+def _build(params: InverseParams, side: str, knee: str) -> _Compiled:
+    return _Compiled(params, side, knee)
+
+
+#: Knee joints of the model: ``"ball"`` (spherical knee, the thigh follows its own three measured
+#: angles, Table 4; the default) and ``"hinge"`` (the paper's revolute knee C12-C16 with the knee
+#: angle C17; the thigh's roll and heading then follow the shank's, Table 4's phi^3, theta^3 unused).
+KNEES = ("ball", "hinge")
+
+
+def check_knee(knee) -> str:
+    """``knee`` if it is one of :data:`KNEES`, else a :class:`ParameterError` naming them."""
+    if knee not in KNEES:
+        raise ParameterError(f"knee must be one of {', '.join(repr(k) for k in KNEES)}, got {knee!r} "
+                             "('ball': the thigh follows its three measured angles; 'hinge': the paper's "
+                             "revolute knee)")
+    return knee
 
 
 # --------------------------------------------------------------------------- result
@@ -683,6 +643,8 @@ class InverseResult(ModelResult):
     measured: pd.DataFrame
     masses: dict
     mechanics: object
+    #: ``knee_comparison`` and ``precision_band`` (:mod:`skatesim.ski.summary`) when ``MODEL.simulate`` made them.
+    extras: dict = field(default_factory=dict)
     #: The leg's force on the ski: its ``_x/_y/_z`` names would read as positions.
     unit_overrides: ClassVar[dict] = {"leg_on_ski_x": "N", "leg_on_ski_y": "N", "leg_on_ski_z": "N"}
 
@@ -690,7 +652,8 @@ class InverseResult(ModelResult):
         return self.data.copy()
 
 
-def simulate(inputs: InverseInputs, params: InverseParams, *, h: float = 1e-3, output_every: int = 1) -> InverseResult:
+def simulate(inputs: InverseInputs, params: InverseParams, *, h: float = 1e-3, output_every: int = 1,
+             knee: str = "ball") -> InverseResult:
     """Run the inverse model over the record (``[0, inputs.span]``, or ``[0, params.duration]``).
 
     Parameters
@@ -702,6 +665,11 @@ def simulate(inputs: InverseInputs, params: InverseParams, *, h: float = 1e-3, o
         RK4 step, s (Baumgarte gains by the core's rule).
     output_every : int, default 1
         Keep every k-th step.
+    knee : {"ball", "hinge"}, default "ball"
+        ``"ball"``: spherical knee, the thigh follows its three measured
+        angles (``upper_leg``); ``"hinge"``: the paper's revolute knee
+        (C12-C16) with the knee angle ``psi^3 - psi^2`` (C17), the thigh's
+        roll and heading then equal the shank's (:data:`KNEES`).
 
     Returns
     -------
@@ -717,9 +685,9 @@ def simulate(inputs: InverseInputs, params: InverseParams, *, h: float = 1e-3, o
     if not isinstance(params, InverseParams):
         raise ParameterError(f"params must be InverseParams, got {type(params).__name__}")
     span = params.duration if inputs.span is None else float(inputs.span)
-    comp = build_system(params, inputs.side)
-    lower, knee, upper = inputs.project_angles()
-    comp.set_inputs(lower, knee)
+    comp = build_system(params, inputs.side, knee)
+    lower, kappa, upper = inputs.project_angles()
+    comp.set_inputs(lower, kappa, upper)
     sysm = comp.system
     alpha, beta = baumgarte_gains(h)
     comp.friction.gains = (alpha, beta)
@@ -727,8 +695,11 @@ def simulate(inputs: InverseInputs, params: InverseParams, *, h: float = 1e-3, o
     a0 = np.array([float(f(0.0)) for f in lower])
     A2 = rotation_matrix(a0, SEQUENCE)
     ankle = comp.ankle_on_ski
-    a3 = a0.copy()
-    a3[2] = a0[2] + float(knee(0.0))
+    if knee == "hinge":
+        a3 = a0.copy()
+        a3[2] = a0[2] + float(kappa(0.0))
+    else:
+        a3 = np.array([float(f(0.0)) for f in upper])
     q0 = {"ski": [0.0, 0.0, 0.0, comp.heading, 0.0, 0.0],
           "lower_leg": [*ankle, *a0],
           "upper_leg": [*(ankle + A2 @ comp.knee_on_shank), *a3]}
@@ -740,6 +711,7 @@ def simulate(inputs: InverseInputs, params: InverseParams, *, h: float = 1e-3, o
     masses = {n: comp.bodies[n].mass for n in BODIES}
     diag = {k: v for k, v in res.diagnostics.items()}
     diag["h"] = float(h)
+    diag["knee"] = knee
     diag["window"] = [float(inputs.t0), float(inputs.t0 + span)]
     diag["knee_flexion_range_deg"] = [float(np.degrees(table["knee_flexion"].min())),
                                       float(np.degrees(table["knee_flexion"].max()))]
@@ -768,7 +740,12 @@ def _tables(comp: _Compiled, res, upper_measured, t0: float = 0.0):
         cols[f"friction_{ax}"] = fr[:, a]
     for a, ax in enumerate("xyz"):
         cols[f"drag_{ax}"] = dr[:, a]
-    cols["knee_torque"] = res.lam[:, sysm.rows["knee_angle"].start]
+    if comp.knee == "hinge":
+        cols["knee_torque"] = res.lam[:, sysm.rows["knee_angle"].start]
+    else:
+        # the same quantity as the hinge's C17 multiplier: minus the moment about the thigh's body y
+        # axis that prescribing the thigh needs (the generalised force on psi^3 is -lambda there)
+        cols["knee_torque"] = -res.reactions["upper_leg_angles"]["upper_leg"].moment_body[:, 1]
     masses = {b: comp.bodies[b].mass for b in BODIES}
     coms = {b: np.array([sysm.com_position(b, q[i]) for i in range(n)]) for b in BODIES}
     for b in BODIES:
@@ -824,44 +801,6 @@ def measured_on(t, inputs: InverseInputs) -> dict:
     return out
 
 
-def compare_forces(result: InverseResult, inputs: InverseInputs) -> Comparison:
-    """Pearson r and Bland-Altman of the model's forces against the trial's measured binding forces.
-
-    The model (continuous in time) is interpolated on the measured samples
-    inside the simulated window; ``objective`` is the Pearson r of the
-    resultant (eq. 23; the paper reports 0.94 for its skier).
-    """
-    from .agreement import agreement
-
-    m = inputs.measured
-    if not m:
-        return Comparison.empty("the trial has no measured binding forces ("
-                                + ", ".join(MEASURED_FORCE_COLUMNS) + ", N); add them with "
-                                "skatesim.ski.inverse.with_measured_forces or the CLI's --measured")
-    t_res = np.asarray(result.t, dtype=float)
-    tm = m["time"]
-    inside = m["valid"] & (tm >= t_res[0]) & (tm <= t_res[-1])
-    table = result.data
-    rows = {}
-    for c in MEASURED_FORCE_COLUMNS:
-        if c not in m:
-            continue
-        name = c[len("binding_"):]
-        if inside.sum() < 3:
-            continue
-        model = np.interp(tm[inside], t_res, table[name].to_numpy())
-        rows[name] = {"unit": "N", "measured_column": c, **agreement(tm[inside], model, m[c][inside])}
-    if not rows:
-        return Comparison.empty("fewer than 3 measured binding-force samples inside the simulated window")
-    df = pd.DataFrame.from_dict(rows, orient="index")
-    df.index.name = "variable"
-    r = rows.get("force_resultant", {}).get("pearson_r")
-    return Comparison(table=df, objective=r, objective_name="Pearson r of the resultant force, model vs measured "
-                      "(Bruzzo et al. (Sports Engineering) eq. 23)" if r is not None else "",
-                      details={"measured_forces": rows, "pairs": "measured samples, model interpolated on them",
-                               "resultant": inputs.notes.get("measured_resultant")})
-
-
 class SkiLegInverse(ModelBase):
     """The ``ski-leg-inverse`` model object (:class:`skatesim.models.base.Model`)."""
 
@@ -878,8 +817,29 @@ class SkiLegInverse(ModelBase):
     def inputs_from(self, trial, *, n_harmonics: int = 3, side: str | None = None) -> InverseInputs:
         return inputs_from(trial, n_harmonics=n_harmonics, side=side)
 
-    def simulate(self, inputs, params, *, h: float = 2.5e-3, output_every: int = 1) -> InverseResult:
-        return simulate(inputs, params, h=h, output_every=output_every)
+    def simulate(self, inputs, params, *, h: float = 2.5e-3, output_every: int = 1, knee: str = "ball",
+                 compare_knees: bool | None = None, precision_band: int | None = None,
+                 band_seed: int = 0) -> InverseResult:
+        """:func:`simulate`, plus (options) the other knee's run and the band of the printed precision.
+
+        ``compare_knees``: also run the other knee (:data:`KNEES`) and keep
+        its features (``result.extras["knee_comparison"]``); default: for a
+        trial with the published coefficients (the paper case). ``precision_band``:
+        that many draws of the published coefficients within their printed
+        precision (``result.extras["precision_band"]``, about 1 s each);
+        default 0 (``precision_band=32`` for the paper case's band).
+        """
+        from .summary import knee_comparison, precision_band as band
+
+        res = simulate(inputs, params, h=h, output_every=output_every, knee=knee)
+        paper = bool(inputs.notes.get("published_series"))
+        if compare_knees is None:
+            compare_knees = paper
+        if compare_knees:
+            res.extras["knee_comparison"] = knee_comparison(inputs, params, res, h=h)
+        if precision_band:
+            res.extras["precision_band"] = band(inputs, params, res, int(precision_band), seed=band_seed)
+        return res
 
     def compare(self, result, inputs) -> Comparison:
         return compare_forces(result, inputs)
@@ -894,6 +854,14 @@ class SkiLegInverse(ModelBase):
         meas["force_resultant_fourier"] = resultant_fourier(result, inputs.notes.get("n_harmonics", 3))[1]
         for name, y in measured_on(t, inputs).items():
             meas[f"{name}_measured"] = y
+        kc = result.extras.get("knee_comparison")
+        if kc:
+            other = kc["curve_other"]
+            meas[f"force_resultant_{other['knee']}_knee"] = np.interp(t, other["time"], other["force_resultant"])
+        band = result.extras.get("precision_band")
+        if band:
+            for k in ("p05", "p95", "min", "max"):
+                meas[f"force_resultant_band_{k}"] = band["curve"][k]
         return {"measured": meas, "inputs": inputs_frame(t, inputs)}
 
     def summarize(self, trial, inputs, params, provenance, result, comparison, settings) -> dict:

@@ -22,7 +22,8 @@ from .agreement import bland_altman, residual_histogram
 from .fitting import fit_signal
 
 __all__ = ["inverse_summary", "forward_summary", "resultant_fourier", "inverse_paper_comparison",
-           "forward_paper_comparison", "force_stats"]
+           "forward_paper_comparison", "force_stats", "curve_features", "knee_comparison", "printed_resolution",
+           "perturbed_published_inputs", "precision_band", "FEATURES", "leg_roll_from_thigh"]
 
 _INV = "Bruzzo et al. (Sports Engineering)"
 _FWD = "Bruzzo et al. 2013"
@@ -87,6 +88,216 @@ def _paper_meta(trial) -> dict:
     return {"case": m.get("case", trial.name), "description": m.get("description"), "paper": m.get("paper")}
 
 
+# --------------------------------------------------------------------------- inverse: features, knees, band
+#: The reported features of an inverse run (:func:`curve_features`): name -> (unit, description).
+FEATURES = {
+    "mean_resultant": ("N", "mean of the resultant over the output samples"),
+    "dwell_time": ("s", "time of the dwell: the minimum of the resultant between touch-down and push peak"),
+    "dwell_value": ("N", "the resultant at the dwell"),
+    "push_time": ("s", "time of the push peak (highest interior maximum after the touch-down peak)"),
+    "push_value": ("N", "the resultant at the push peak"),
+    "min_snow_normal": ("N", "minimum of the snow's normal force on the ski (negative: the ski would lift off)"),
+}
+
+
+def curve_features(tau, table, weight: float) -> dict:
+    """The reported features of one run (:data:`FEATURES`, plus the touch-down peak and the low stretch).
+
+    Parameters
+    ----------
+    tau : array_like, shape (N,)
+        Time from the start of the push, s.
+    table : DataFrame
+        ``force_resultant`` and ``snow_normal`` (N).
+    weight : float
+        ``m g``, N: peaks smaller than 2 % of it are ignored; the low stretch
+        is the dwell's neighbourhood within 5 % of it.
+    """
+    tau = np.asarray(tau, dtype=float)
+    R = np.asarray(table["force_resultant"], dtype=float)
+    N = np.asarray(table["snow_normal"], dtype=float)
+    pf = features.push_features(tau, R, min_prominence=0.02 * weight, stretch=0.05 * weight)
+    k = int(np.argmin(N))
+    dw, pk, td = pf["dwell"], pf["push_peak"], pf["touchdown_peak"]
+    return {"mean_resultant": float(np.mean(R)),
+            "dwell_time": dw[0] if dw else None, "dwell_value": dw[1] if dw else None,
+            "push_time": pk[0] if pk else None, "push_value": pk[1] if pk else None,
+            "min_snow_normal": float(N[k]), "t_min_snow_normal": float(tau[k]),
+            "touchdown_time": td[0] if td else None, "touchdown_value": td[1] if td else None,
+            "low_stretch": list(pf["low_stretch"]) if pf["low_stretch"] else None,
+            "end_value": float(R[-1]), "max_resultant": float(R.max()), "t_max_resultant": float(tau[int(R.argmax())])}
+
+
+def knee_comparison(inputs, params, result, *, h: float) -> dict:
+    """Features of the run with the other knee (:data:`skatesim.ski.inverse.KNEES`) beside this run's.
+
+    Returns ``{"ball": features, "hinge": features, "h": h}``
+    (:func:`curve_features`); the other knee is simulated with the same
+    inputs, parameters and step (one more run, ~1-3 s).
+    """
+    from . import inverse as inv
+
+    knee = result.diagnostics.get("knee", "ball")
+    other = "hinge" if knee == "ball" else "ball"
+    weight = params.mass * params.g
+    res2 = inv.simulate(inputs, params, h=h, knee=other)
+    out = {}
+    for name, r in ((knee, result), (other, res2)):
+        t = np.asarray(r.t, dtype=float)
+        out[name] = curve_features(t - t[0], r.data, weight)
+        out[name]["max_residual_position"] = float(r.diagnostics["max_residual_position"])
+    out["h"] = float(h)
+    out["curve_other"] = {"knee": other, "time": np.asarray(res2.t, dtype=float),
+                          "force_resultant": res2.data["force_resultant"].to_numpy()}
+    return out
+
+
+def printed_resolution(value: float) -> float:
+    """One unit of the last printed digit of a table value (``26156.0`` was printed ``26,156``: 1).
+
+    The shortest decimal that reads back as the float is the printed
+    number (Tables 3-4 print up to 4 significant decimals; a trailing
+    ``.0`` is an integer).
+    """
+    text = repr(float(value))
+    if "e" in text or "E" in text:
+        mant, exp = text.lower().split("e")
+        dec = len(mant.split(".")[1].rstrip("0")) if "." in mant else 0
+        return 10.0 ** (int(exp) - dec)
+    if "." not in text:
+        return 1.0
+    dec = text.split(".")[1].rstrip("0")
+    return 10.0 ** (-len(dec)) if dec else 1.0
+
+
+def perturbed_published_inputs(published: dict, rng, like, window=(0.0, 0.55)):
+    """Inputs from the published coefficients, each moved uniformly within half a unit of its last digit.
+
+    Parameters
+    ----------
+    published : dict
+        The sidecar's ``published_series`` (per trial column: ``w``, ``a0``,
+        ``a``, ``b``, cos-first).
+    rng : numpy.random.Generator or None
+        None: the coefficients as printed.
+    like : InverseInputs
+        Side, ``t0`` and span to copy.
+    """
+    from ..signals.fourier_free import fourier_cos_first
+    from .inverse import TRIAL_COLUMNS, InverseInputs
+
+    def jitter(v):
+        v = float(v)
+        return v if rng is None else v + rng.uniform(-0.5, 0.5) * printed_resolution(v)
+
+    series = {}
+    for c in TRIAL_COLUMNS:
+        p = published[c]
+        series[c] = fourier_cos_first(jitter(p["w"]), jitter(p["a0"]), [jitter(v) for v in p["a"]],
+                                      [jitter(v) for v in p["b"]], t_ref=0.0, window=window)
+    return InverseInputs(lower_leg=tuple(series[c] for c in TRIAL_COLUMNS[:3]),
+                         upper_leg=tuple(series[c] for c in TRIAL_COLUMNS[3:]), side=like.side,
+                         source="published coefficients within their printed precision", t0=like.t0, span=like.span)
+
+
+def precision_band(inputs, params, result, n: int, *, seed: int = 0, h_band: float = 1e-2) -> dict:
+    """The spread the printed precision of Tables 3-4 puts on the force curve and on every feature.
+
+    Each of the 48 coefficients is drawn uniformly within half a unit of its
+    last printed digit (:func:`printed_resolution`), ``n`` times (seeded).
+    To keep the cost at about one second per sample, each draw and the
+    printed coefficients are run at the step ``h_band`` and the
+    *difference* draw - printed is added to ``result`` (same knee), so the
+    band is centred on the reported run and the step's own small error
+    cancels.
+
+    Returns
+    -------
+    dict
+        ``n``, ``seed``, ``h_band``, ``curve`` (``time``, ``p05``, ``p95``,
+        ``min``, ``max`` of the resultant, N) and ``features``: per
+        :data:`FEATURES` name ``{"min", "max", "p05", "p95", "missing"}``
+        (``missing``: draws without that feature).
+    """
+    from . import inverse as inv
+
+    published = inputs.notes.get("published_series")
+    if not published:
+        from ..errors import ParameterError
+        raise ParameterError("precision_band needs the published Fourier coefficients (the trial's "
+                                 "'published_series', as in the example ski-skating-bruzzo2016); this trial has none")
+    n = int(n)
+    knee = result.diagnostics.get("knee", "ball")
+    weight = params.mass * params.g
+    t = np.asarray(result.t, dtype=float)
+    tau = t - t[0]
+    cols = ("force_resultant", "snow_normal")
+    base = {c: result.data[c].to_numpy() for c in cols}
+
+    def run(rng):
+        r = inv.simulate(perturbed_published_inputs(published, rng, inputs), params, h=h_band, knee=knee)
+        tt = np.asarray(r.t, dtype=float)
+        return {c: np.interp(t, tt, r.data[c].to_numpy()) for c in cols}
+
+    ref = run(None)
+    rng = np.random.default_rng(seed)
+    curves, feats = [], {k: [] for k in FEATURES}
+    for _ in range(n):
+        d = run(rng)
+        shifted = {c: base[c] + d[c] - ref[c] for c in cols}
+        curves.append(shifted["force_resultant"])
+        f = curve_features(tau, shifted, weight)
+        for k in FEATURES:
+            feats[k].append(f[k])
+    C = np.array(curves)
+    out = {"n": n, "seed": int(seed), "h_band": float(h_band), "knee": knee,
+           "curve": {"time": t, "p05": np.percentile(C, 5, axis=0), "p95": np.percentile(C, 95, axis=0),
+                     "min": C.min(axis=0), "max": C.max(axis=0)},
+           "features": {}}
+    for k, vals in feats.items():
+        v = np.array([x for x in vals if x is not None], dtype=float)
+        out["features"][k] = {"unit": FEATURES[k][0], "missing": int(n - v.size),
+                              **({"min": float(v.min()), "max": float(v.max()), "p05": float(np.percentile(v, 5)),
+                                  "p95": float(np.percentile(v, 95))} if v.size else
+                                 {"min": None, "max": None, "p05": None, "p95": None})}
+    return out
+
+
+def leg_roll_from_thigh(lower_leg, upper_leg, t, sequence: str = "ZXY") -> np.ndarray:
+    """Roll of the whole leg (ankle -> hip line) about the travel direction, from both segments' own angles.
+
+    The representative leg roll for the forward model (Bruzzo et al. 2013)
+    read with the thigh's own three angles (the ball knee), not with the
+    hinge's thigh that copies the shank's roll: the hip relative to the
+    ankle is ``L2 A^2 e_z + L3 A^3 e_x`` and the roll is
+    ``atan2(-(hip - ankle)_y, (hip - ankle)_z)`` (positive: the hip to the
+    right of the ankle, the forward model's ``lower_leg_roll`` sign).
+
+    Parameters
+    ----------
+    lower_leg, upper_leg : sequence of 3 callables
+        ZXY angle functions ``f(t)`` of shank and thigh (rad), e.g.
+        ``bruzzo2016_inputs().lower_leg`` / ``.upper_leg``.
+    t : array_like, shape (N,)
+        Times, s.
+
+    Returns
+    -------
+    ndarray, shape (N,)
+        rad. Segment lengths of Bruzzo et al. (Sports Engineering) Table 2.
+    """
+    from ..mechanics.rotations import rotation_matrix
+    from .inverse import SHANK_AXIS, THIGH_AXIS, InverseParams
+
+    p = InverseParams()
+    t = np.asarray(t, dtype=float)
+    a2 = np.column_stack([np.asarray(f(t), dtype=float) for f in lower_leg])
+    a3 = np.column_stack([np.asarray(f(t), dtype=float) for f in upper_leg])
+    d = p.lower_leg_length * (rotation_matrix(a2, sequence) @ SHANK_AXIS) \
+        + p.upper_leg_length * (rotation_matrix(a3, sequence) @ THIGH_AXIS)
+    return np.arctan2(-d[:, 1], d[:, 2])
+
+
 # --------------------------------------------------------------------------- inverse
 def inverse_paper_comparison(tau, table, weight: float, statements: dict, measured: dict | None = None) -> list:
     """Each statement of Bruzzo et al. (Sports Engineering) section 3 against the model's forces.
@@ -108,34 +319,40 @@ def inverse_paper_comparison(tau, table, weight: float, statements: dict, measur
         "note": (f"model mean {mean_R:.0f} N = {100 * (1 + rel):.0f} % of m g = {weight:.0f} N "
                  f"({mean_early:.0f} N without the last 50 ms)"),
     })
-    ext = features.extrema(tau, R, min_prominence=0.02 * weight)
-    dw = features.dwells(tau, R)
+    cf = curve_features(tau, table, weight)
     st = statements.get("dwell_time", {"value": 0.35, "text": "a dwell around 0.35 s"})
-    near = features.nearest(dw + [(a, b, 0.0) for a, b in ext["minima"]], st["value"])
-    if near is None:
+    if cf["dwell_time"] is None:
         out.append({"item": "dwell", "paper": st["text"], "paper_value": st["value"], "model_value": None,
-                    "unit": "s", "agrees": False, "note": "the model resultant has no plateau or valley"})
+                    "unit": "s", "agrees": False,
+                    "note": "the model resultant has no minimum between a touch-down peak and a later maximum"})
     else:
-        out.append({"item": "dwell", "paper": st["text"], "paper_value": st["value"], "model_value": near[0],
-                    "unit": "s", "agrees": bool(abs(near[0] - st["value"]) <= 0.05),
-                    "note": (f"nearest plateau/valley of the model resultant at {near[0]:.3f} s, "
-                             f"{near[0] - st['value']:+.3f} s from the paper's "
-                             f"({near[1]:.0f} N); plateaus at {[round(p[0], 3) for p in dw]} s, "
-                             f"valleys at {[round(p[0], 3) for p in ext['minima']]} s")})
+        lo, hi = cf["low_stretch"] or (cf["dwell_time"], cf["dwell_time"])
+        near = abs(cf["dwell_time"] - st["value"]) <= 0.05 or lo <= st["value"] <= hi
+        out.append({"item": "dwell", "paper": st["text"], "paper_value": st["value"], "model_value": cf["dwell_time"],
+                    "unit": "s", "agrees": bool(near),
+                    "note": (f"minimum of the model resultant between the touch-down peak "
+                             f"({cf['touchdown_value']:.0f} N at {cf['touchdown_time']:.3f} s) and the "
+                             + (f"push peak: {cf['dwell_value']:.0f} N at {cf['dwell_time']:.3f} s"
+                                if cf["push_time"] is not None else
+                                f"end of the rise: {cf['dwell_value']:.0f} N at {cf['dwell_time']:.3f} s")
+                             + f" ({cf['dwell_time'] - st['value']:+.3f} s from the paper's); within "
+                               f"{0.05 * weight:.0f} N of it over {lo:.3f}-{hi:.3f} s")})
     st = statements.get("push_time", {"value": 0.47, "text": "a push around 0.47 s"})
-    inner = [p for p in ext["maxima"] if p[0] > 0.3]
-    t_max, R_max = ext["argmax"]
-    if inner:
-        p = features.nearest(inner, st["value"])
-        out.append({"item": "push (resultant)", "paper": st["text"], "paper_value": st["value"], "model_value": p[0],
-                    "unit": "s", "agrees": bool(abs(p[0] - st["value"]) <= 0.05),
-                    "note": f"local maximum of the model resultant at {p[0]:.3f} s ({p[1]:.0f} N)"})
+    if cf["push_time"] is not None:
+        out.append({"item": "push (resultant)", "paper": st["text"], "paper_value": st["value"],
+                    "model_value": cf["push_time"], "unit": "s",
+                    "agrees": bool(abs(cf["push_time"] - st["value"]) <= 0.05),
+                    "note": f"push peak of the model resultant at {cf['push_time']:.3f} s ({cf['push_value']:.0f} N), "
+                            f"{cf['end_value']:.0f} N at the end"})
     else:
         out.append({"item": "push (resultant)", "paper": st["text"], "paper_value": st["value"],
                     "model_value": None, "unit": "s", "agrees": False,
-                    "note": (f"the model resultant has no push peak inside the phase: it rises to the end "
-                             f"({R_max:.0f} N at {t_max:.3f} s), driven by the large second derivatives of "
-                             f"the fitted angles at the end of their fit window")})
+                    "note": (f"the model resultant has no push peak inside the phase: it rises to "
+                             f"{cf['max_resultant']:.0f} N at {cf['t_max_resultant']:.3f} s")})
+    out.append({"item": "snow normal force", "paper": "the ski stays on the snow (implied)", "paper_value": 0.0,
+                "model_value": cf["min_snow_normal"], "unit": "N", "agrees": bool(cf["min_snow_normal"] >= 0.0),
+                "note": f"minimum of the snow's normal force {cf['min_snow_normal']:.0f} N at "
+                        f"{cf['t_min_snow_normal']:.3f} s"})
     vz = [p for p in features.extrema(tau, Fz)["maxima"] if p[0] > 0.3]
     if vz:
         p = features.nearest(vz, st["value"])
@@ -202,11 +419,15 @@ def inverse_summary(trial, inputs, params, provenance, result, comparison, setti
         kin[f"hip_{ax}"] = agreement(t, table[f"hip_{ax}"], meas[f"hip_meas_{ax}"])
 
     # plausibility and honesty checks
+    knee = result.diagnostics.get("knee", "ball")
     lifted = table["snow_normal"].to_numpy() < 0
     if lifted.any():
+        why = ("the hinge knee makes the thigh follow the shank's roll fit, which accelerates hard at the end of "
+               "the window (theta^2'' = +47 rad/s^2 at 0.55 s for the paper case), so the hip is driven down "
+               "faster than gravity; knee='ball' follows the thigh's own angles" if knee == "hinge" else
+               "the prescribed angles accelerate the body downward faster than gravity there")
         warnings.append(f"the snow's normal force is negative (the ski would lift off) for t >= "
-                        f"{tau[np.argmax(lifted)]:.3f} s from the start: the prescribed angles accelerate the body "
-                        "downward faster than gravity there (end effect of the Fourier fits)")
+                        f"{tau[np.argmax(lifted)]:.3f} s from the start: {why}")
     flex = np.degrees(table["knee_flexion"].to_numpy())
     if flex.min() < 0 or flex.max() > 120:
         warnings.append(f"knee flexion {flex.min():.0f}-{flex.max():.0f} deg is outside 0-120 deg")
@@ -246,9 +467,12 @@ def inverse_summary(trial, inputs, params, provenance, result, comparison, setti
                                     "0.05 rad over the record (skatesim.ski.fitting)",
                      "geometry": {"lower_leg_axis": "body +z (ankle -> knee), origin at the ankle",
                                   "upper_leg_axis": "body +x (knee -> hip), origin at the knee",
-                                  "knee_hinge": "body y axes (C15-C16)",
+                                  "knee": ("ball joint (C12-C14), the thigh's three angles prescribed (Table 4)"
+                                           if knee == "ball" else "revolute, hinge = body y axes (C12-C16)"),
                                   "paper_frame": "X travel, Y left, Z up (= project frame), left-leg push"},
-                     "c17": "psi^3 - psi^2 = psi^3_fitted(t) - psi^2_fitted(t) (relative knee angle)",
+                     "c17": ("phi^3, theta^3, psi^3 = Table 4 fits (with C15-C16 replaced by the ball knee)"
+                             if knee == "ball" else
+                             "psi^3 - psi^2 = psi^3_fitted(t) - psi^2_fitted(t) (relative knee angle)"),
                      "friction": "mu N on the ski against its glide, N = snow normal reaction, solved exactly",
                      "drag": "1/2 rho C_d A |v| v at the upper-leg COM",
                      "anthropometry": "de Leva (1996) male: shank + foot (point at ankle), thigh + upper body "
@@ -261,6 +485,10 @@ def inverse_summary(trial, inputs, params, provenance, result, comparison, setti
         "forces": forces,
         "mean_resultant_over_weight": forces["force_resultant"]["mean"] / weight,
         "comparison_with_paper": paper,
+        "knee": knee,
+        "features": curve_features(tau, table, weight),
+        "knee_comparison": _knee_comparison_summary(result),
+        "precision_band": _band_summary(result),
         "fourier_fit_resultant": fourier,
         "kinematics_vs_measured": kin,
         "measured_forces": measured_cmp,
@@ -271,6 +499,26 @@ def inverse_summary(trial, inputs, params, provenance, result, comparison, setti
                       "max_acceleration": mech.diagnostics["max_residual_acceleration"]},
         "warnings": warnings,
     }
+
+
+def _knee_comparison_summary(result):
+    kc = result.extras.get("knee_comparison")
+    if not kc:
+        return None
+    return {k: v for k, v in kc.items() if k != "curve_other"}
+
+
+def _band_summary(result):
+    b = result.extras.get("precision_band")
+    if not b:
+        return None
+    c = b["curve"]
+    width = c["max"] - c["min"]
+    return {"n": b["n"], "seed": b["seed"], "h_band": b["h_band"], "knee": b["knee"],
+            "method": "each coefficient of Tables 3-4 uniform within half a unit of its last printed digit",
+            "features": b["features"],
+            "curve_width_max": float(width.max()), "curve_width_mean": float(width.mean()),
+            "curve_width_p05_p95_max": float((c["p95"] - c["p05"]).max())}
 
 
 # --------------------------------------------------------------------------- forward
