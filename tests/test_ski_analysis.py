@@ -100,7 +100,7 @@ def test_forward_example_runs_with_the_papers_parameters():
     s = a.summary
     assert s["parameters"]["strides"]["value"] == 30 and s["strides"][-1]["stride"] == 30
     assert s["parameters"]["phase_time"]["value"] == pytest.approx(0.59)
-    assert 3.0 < s["travel_velocity"] < 8.0                 # 5.55 m/s at the default 5 ms step
+    assert 3.0 < s["travel_velocity"] < 8.0                 # 3.85 m/s at the default 5 ms step (thigh reading of the leg roll)
     row = next(c for c in s["comparison_with_paper"] if c["item"] == "travel velocity")
     assert row["paper_value"] == 4.36 and row["model_value"] == pytest.approx(s["travel_velocity"])
     assert any("representative profiles" in w for w in s["warnings"])

@@ -31,6 +31,7 @@ import numpy as np
 from . import ski_figures as SF
 from .html import table_html, write_page
 from .ski_animation import leg_animation_gif, leg_sequence_figure
+from .ski_forward import forward_sensitivity_section
 
 #: File of the animated leg motion written next to the figures.
 ANIMATION_FILE = "ski_animation.gif"
@@ -67,14 +68,15 @@ def ski_figures(summary, results, measured, inputs) -> list:
         figs.append(("fig_ski_resultant", f"Resultant force ({_INV} Fig. 12)",
                      SF.fig_ski_forces(results, summary["weight"], marks, measured),
                      "Magnitude of the force between leg and ski; dashed: the times the paper names; "
-                     "dash-dot: body weight."))
+                     "dash-dot: body weight; shaded (if computed): the spread of the printed precision of "
+                     "Tables 3-4; brown dashed (if computed): the same inputs with the other knee."))
         figs.append(("fig_ski_components", "Propulsive, lateral and vertical force (Figs. 14-16)",
                      SF.fig_ski_components(results, marks, measured),
                      "Global x, y, z components of the force of the ski on the leg (project frame: x forward, "
                      "y left, z up; positive vertical = the leg presses the ski down)."))
         figs.append(("fig_ski_leg", "Leg joints (Figs. 10-11, 17)", SF.fig_ski_leg_views(results, measured),
                      "Ankle, knee and hip of the model; dotted: the hip where the measured (fitted) thigh "
-                     "angles would put it (the revolute knee cannot follow them exactly)."))
+                     "angles put it (with the ball knee the model follows them; the hinge knee cannot)."))
         figs.append(("fig_ski_angles", "Prescribed kinematics", SF.fig_ski_angles(inputs),
                      "The fitted (eq. 22) lower-leg angles, the knee angle of C17 and the fitted thigh angles of the "
                      "simulated leg (project frame)."))
@@ -149,6 +151,64 @@ def _fits_block(summary, heading) -> tuple:
               "the fits and their analytic derivatives.</p>")
 
 
+def _num(v, fmt):
+    return "–" if v is None else fmt.format(v)
+
+
+#: Rows of the knee and band tables: (feature key, label, format).
+_FEATURE_ROWS = (("mean_resultant", "mean resultant (N)", "{:.0f}"), ("dwell_time", "dwell time (s)", "{:.3f}"),
+                 ("dwell_value", "dwell value (N)", "{:.0f}"), ("push_time", "push peak time (s)", "{:.3f}"),
+                 ("push_value", "push peak value (N)", "{:.0f}"),
+                 ("min_snow_normal", "min snow normal force (N)", "{:.0f}"))
+
+
+def _knee_block(summary):
+    kc = summary.get("knee_comparison")
+    if not kc or "ball" not in kc or "hinge" not in kc:
+        return None
+    rows = [[label, _num(kc["ball"].get(k), f), _num(kc["hinge"].get(k), f)] for k, label, f in _FEATURE_ROWS]
+    note = ("<p class='note'>Ball knee: the thigh follows its three measured angles (Table 4). Hinge (the paper's "
+            "revolute knee, C12-C16 with C17): the thigh's roll and heading copy the shank's, Table 4's phi^3 and "
+            "theta^3 are not used; the shank's roll fit accelerates hard at the end of the window, and the "
+            "hinge's curve has no push peak and a negative snow force there. The dwell is the minimum between the "
+            f"touch-down peak and the push peak (or the end of the rise). Step {kc['h']:g} s. This run: "
+            f"{_html.escape(str(summary.get('knee', 'ball')))} knee.</p>")
+    return ("Knee joint: ball vs hinge", table_html(["feature", "ball knee", "hinge knee"], rows,
+                                                    [False, True, True]) + note)
+
+
+def _band_block(summary):
+    b = summary.get("precision_band")
+    if not b:
+        return ("Printed precision of Tables 3-4", "<p class='note'>Not computed; run with the option "
+                "precision_band=32 (about 1 s per draw) for the spread the printed digits of the Fourier "
+                "coefficients put on the force curve and on every feature.</p>") \
+            if summary.get("input_fits") and summary.get("case") == "ski-skating-bruzzo2016" else None
+    f = summary.get("features", {})
+    rows = []
+    for k, label, fmt in _FEATURE_ROWS:
+        v = b["features"].get(k, {})
+        rows.append([label, _num(f.get(k), fmt), _num(v.get("p05"), fmt) + " – " + _num(v.get("p95"), fmt),
+                     _num(v.get("min"), fmt) + " – " + _num(v.get("max"), fmt), v.get("missing", 0)])
+    note = (f"<p class='note'>{b['n']} draws (seed {b['seed']}), each coefficient of Tables 3-4 uniform within half "
+            "a unit of its last printed digit (the psi columns are printed to 0.1 rad and 1 rad with terms of "
+            "10^5 rad that cancel); each draw minus the printed coefficients, run at a step of "
+            f"{b['h_band']:g} s, is added to this run. Resultant band width: up to {b['curve_width_max']:.0f} N "
+            f"(min-max), {b['curve_width_p05_p95_max']:.0f} N (5-95 %); mean {b['curve_width_mean']:.0f} N. "
+            "'missing': draws whose curve has no such feature.</p>")
+    return (f"Printed precision of Tables 3-4 ({b['knee']} knee)",
+            table_html(["feature", "this run", "5-95 %", "min-max", "missing"], rows,
+                       [False, True, False, False, True]) + note)
+
+
+def _steady(summary) -> str:
+    v = summary.get("travel_velocity_steady")
+    if v is None:
+        return "not estimated"
+    u = summary.get("travel_velocity_steady_uncertainty")
+    return f"{v:.3f} ± {u:.2g}" if u is not None else f"{v:.3f}"
+
+
 def ski_blocks(summary) -> list:
     """(heading, html) blocks of the page."""
     blocks = []
@@ -158,6 +218,8 @@ def ski_blocks(summary) -> list:
     if summary["model"] == "ski-leg-forward":
         over += [["travel velocity (m/s)", summary["travel_velocity"]],
                  ["definition", summary["travel_velocity_definition"]],
+                 ["steady travel velocity, the asymptote (m/s)",
+                  _steady(summary)],
                  ["final forward velocity (m/s)", summary["final_velocity"]]]
     else:
         over += [["body weight m g (N)", summary["weight"]],
@@ -181,6 +243,12 @@ def ski_blocks(summary) -> list:
         blocks.append(("Forces of the ski on the leg (N)", table_html(
             ["component", "mean", "max", "t max (s)", "min", "t min (s)"], rows, [False] + [True] * 5)
             + "<p class='note'>Times from the start of the push.</p>"))
+        kb = _knee_block(summary)
+        if kb:
+            blocks.append(kb)
+        bb = _band_block(summary)
+        if bb:
+            blocks.append(bb)
         blocks.append(_fits_block(summary, "Eq. 22 fits of the trial's segment angles (rad)"))
         ff = summary["fourier_fit_resultant"]
         ba = ff["bland_altman"]
@@ -199,8 +267,10 @@ def ski_blocks(summary) -> list:
                          f"{a['pearson_r']:.4f} / {a['bias']:.4f} / {a['lower']:.4f} .. {a['upper']:.4f}"])
         blocks.append((f"Model vs measured thigh, cf. {_INV} Table 1",
                        table_html(["item", "value"], rows, [False, True])
-                       + "<p class='note'>The revolute knee forces the thigh into the shank's plane; the hip the "
-                         "measured thigh angles imply (hung from the model's knee) is compared with the model's hip.</p>"))
+                       + "<p class='note'>With the ball knee the model's thigh follows the measured angles (the "
+                         "differences are the constraint residuals); the revolute knee (knee='hinge') forces the "
+                         "thigh into the shank's plane. The hip the measured thigh angles imply (hung from the "
+                         "model's knee) is compared with the model's hip.</p>"))
         mf = summary.get("measured_forces")
         if mf:
             rows = [[c, a["pearson_r"], a["rmse"], a["bias"], a["lower"], a["upper"], a["max_abs_difference"],
@@ -215,6 +285,11 @@ def ski_blocks(summary) -> list:
         rows = [[k, v] for k, v in summary["energy"].items()]
         blocks.append(("Energy (J)", table_html(["term", "J"], rows, [False, True])))
         blocks.append(_fits_block(summary, "Eq. 19 fits of the trial's stride profiles"))
+        title, html, png = forward_sensitivity_section(summary)
+        if png is not None:
+            data = base64.b64encode(png).decode("ascii")
+            html += f'<figure><img alt="{_html.escape(title)}" src="data:image/png;base64,{data}"></figure>'
+        blocks.append((title, html))
     rows = [[k, v] for k, v in summary.get("residuals", {}).items()]
     blocks.append(("Constraint residuals (max)", table_html(["residual", "value"], rows, [False, True])))
     rows = [[k, v if not isinstance(v, dict) else "; ".join(f"{a}: {b}" for a, b in v.items())]
@@ -278,8 +353,20 @@ def format_ski_summary(summary: dict) -> str:
         lines.append(f"free-w Fourier fit of the resultant (eq. 22, {ff['n_harmonics']} harmonics): "
                      f"w = {ff['w']:.3f} rad/s, r = {ff['pearson_r']:.4f}, RMS {ff['rms']:.1f} N")
         k = summary["kinematics_vs_measured"]
-        lines.append("thigh direction, model (hinge knee) vs the measured thigh: max "
+        lines.append(f"thigh direction, model ({summary.get('knee', 'ball')} knee) vs the measured thigh: max "
                      f"{np.degrees(k['thigh_direction_difference_max']):.1f} deg")
+        kc = summary.get("knee_comparison")
+        if kc and "ball" in kc and "hinge" in kc:
+            lines.append("knee joint        ball      hinge")
+            for key, label, fmt in _FEATURE_ROWS:
+                lines.append(f"  {label:27s} {_num(kc['ball'].get(key), fmt):>8s} {_num(kc['hinge'].get(key), fmt):>8s}")
+        b = summary.get("precision_band")
+        if b:
+            lines.append(f"printed precision of Tables 3-4 ({b['n']} draws, {b['knee']} knee), 5-95 % [min-max]:")
+            for key, label, fmt in _FEATURE_ROWS:
+                v = b["features"][key]
+                lines.append(f"  {label:27s} {_num(v['p05'], fmt)} - {_num(v['p95'], fmt)} "
+                             f"[{_num(v['min'], fmt)} - {_num(v['max'], fmt)}]")
         mf = summary.get("measured_forces")
         if mf:
             for c, a in mf.items():
@@ -288,6 +375,7 @@ def format_ski_summary(summary: dict) -> str:
     else:
         lines.append(f"travel velocity: {summary['travel_velocity']:.3f} m/s "
                      f"({summary['travel_velocity_definition']}); final {summary['final_velocity']:.3f} m/s")
+        lines.append(f"steady travel velocity (asymptote of the per-stride speeds): {_steady(summary)} m/s")
         if summary.get("travel_velocity_measured") is not None:
             lines.append(f"measured travel velocity of the trial: {summary['travel_velocity_measured']:.3f} m/s")
     lines.append("comparison with the paper:")

@@ -34,7 +34,8 @@ from ..errors import ParameterError
 from ..signals.fourier_free import fourier_cos_first
 
 __all__ = ["Case", "CASES", "TABLE3", "TABLE4", "get_case", "bruzzo2016_inputs", "published_series",
-           "bruzzo2016_trial", "bruzzo2013_trial", "example_trial", "EXAMPLE_TRIALS"]
+           "bruzzo2016_trial", "bruzzo2013_trial", "example_trial", "EXAMPLE_TRIALS",
+           "bruzzo2016_leg_direction", "LEG_DIRECTION_READINGS"]
 
 #: Bruzzo et al. (Sports Engineering) Table 3: (w rad/s, a0, [(a_k, b_k), k = 1..3]) of the lower
 #: leg's ZXY angles, rad, cos-first.
@@ -118,6 +119,65 @@ def bruzzo2016_inputs(side: str = "l"):
     return InverseInputs(lower_leg=(s["lower_leg_phi"], s["lower_leg_theta"], s["lower_leg_psi"]),
                          upper_leg=(s["upper_leg_phi"], s["upper_leg_theta"], s["upper_leg_psi"]), side=side,
                          source="Bruzzo et al. (Sports Engineering) Tables 3-4 (cos-first Fourier series, ZXY, rad)")
+
+
+#: How the thigh's orientation is read from Tables 3-4 for the ankle -> hip line of
+#: :func:`bruzzo2016_leg_direction`.
+LEG_DIRECTION_READINGS = {
+    "thigh": "the thigh's own Table 4 angles (phi^3, theta^3, psi^3)",
+    "hinge": "a revolute knee: the thigh's roll and heading set to the shank's (phi^3 = phi^2, theta^3 = theta^2), "
+             "only psi^3 from Table 4",
+}
+
+
+def bruzzo2016_leg_direction(knee: str = "thigh", n: int = 1101):
+    """Roll and pitch of the ankle -> hip line over the push of Bruzzo et al. (Sports Engineering).
+
+    Kinematics only (no dynamics): the hip is ``L2 A(phi^2, theta^2, psi^2)
+    e_z + L3 A(phi^3, theta^3, psi^3) e_x`` from the ankle (the segment axes
+    of ``ski-leg-inverse``, Table 2 lengths), with the Tables 3-4 series
+    (cos-first). The published tables are not hinge-consistent (theta^3 -
+    theta^2 is 26 deg at touch-down), so the reading of the thigh matters:
+
+    * ``knee="thigh"`` (default): the thigh's own Table 4 angles; the
+      ankle -> hip line rolls 1.7 -> 30.7 deg and pitches -5.7 -> 16.2 deg;
+    * ``knee="hinge"``: the revolute knee (the thigh takes the shank's roll
+      and heading, only ``psi^3`` is read): roll -11.3 -> 29.0 deg, pitch
+      -6.4 -> 15.0 deg (the former reading of ``ski-leg-forward``).
+
+    Parameters
+    ----------
+    knee : {"thigh", "hinge"}
+    n : int
+        Samples over the 0.55 s push.
+
+    Returns
+    -------
+    tau : ndarray, shape (n,)
+        Phase fraction 0-1.
+    roll, pitch : ndarray, shape (n,)
+        rad; roll about the travel direction (positive: the hip to the
+        right of the ankle, ``atan2(-d_y, d_z)``), pitch forward
+        (``asin(d_x / |d|)``), ``d`` the ankle -> hip vector (project frame,
+        left push).
+    """
+    from ..mechanics.rotations import rotation_matrix
+    from .inverse import SEQUENCE, THIGH_AXIS, InverseParams, segment_directions
+
+    if knee not in LEG_DIRECTION_READINGS:
+        raise ParameterError(f"knee must be one of {', '.join(LEG_DIRECTION_READINGS)}, got {knee!r}")
+    inp = bruzzo2016_inputs("l")
+    p = InverseParams()
+    t = np.linspace(0.0, p.duration, int(n))
+    lower = np.column_stack([np.asarray(f(t), float) for f in inp.lower_leg])
+    upper = np.column_stack([np.asarray(f(t), float) for f in inp.upper_leg])
+    shank, thigh = segment_directions(lower, upper[:, 2])
+    if knee == "thigh":
+        thigh = rotation_matrix(upper, SEQUENCE) @ THIGH_AXIS
+    d = p.lower_leg_length * shank + p.upper_leg_length * thigh
+    roll = np.arctan2(-d[:, 1], d[:, 2])
+    pitch = np.arcsin(d[:, 0] / np.linalg.norm(d, axis=1))
+    return t / p.duration, roll, pitch
 
 
 _T2_SE = "Bruzzo et al. (Sports Engineering) Table 2"

@@ -66,6 +66,15 @@ is kept, the momentum across it and vertically is taken by the snow, and
 the prescribed relative velocities of the new stride start (an impulsive
 projection onto the new constraints).
 
+Issue 14: the representative leg roll is read with the thigh's own Table 4
+angles (:data:`LEG_READING`); :func:`simulate` reports the asymptote of the
+per-stride speeds (:func:`steady_speed`, ``result.steady``) beside the
+travel velocity and warns when the snow's normal force is negative
+(:func:`snow_normal_check`); :func:`forward_sensitivity` (``sensitivity=True``
+of ``MODEL.simulate``) shows how the travel velocity depends on the push
+scale, the friction coefficient and the roll range, the inputs the paper
+does not print (report section: :mod:`skatesim.report.ski_forward`).
+
 Frame: the paper's global frame (X along the travel, Z up, the ski's line
 at ``phi^1`` from X) is the project frame (x forward, y left, z up); a
 positive skating angle is the left ski pointing left, so left strides use
@@ -106,7 +115,9 @@ ML_AXIS = np.array([0.0, 1.0, 0.0])
 __all__ = ["NAME", "ForwardParams", "PARAMETER_INFO", "resolve_params", "ForwardInputs", "ForwardResult",
            "inputs_from", "fit_profiles", "representative_profiles", "representative_inputs", "body_elements",
            "build_system", "simulate", "side_sign", "closed_form_glide", "to_paper_frame", "from_paper_frame",
-           "RESULT_COLUMNS", "TRIAL_COLUMNS", "PROFILE_COLUMNS", "MODEL", "SkiLegForward"]
+           "RESULT_COLUMNS", "TRIAL_COLUMNS", "PROFILE_COLUMNS", "MODEL", "SkiLegForward", "LEG_READING",
+           "steady_speed", "snow_normal_check", "snow_normal_warning", "forward_sensitivity", "add_forward_summary",
+           "SENSITIVITY_FACTORS"]
 
 
 # --------------------------------------------------------------------------- parameters
@@ -435,30 +446,23 @@ HIP_DIP = 0.05
 LIFT_OFF_EXTENSION = 0.97
 
 
-def _sports_engineering_leg_direction(n: int = 1101):
+#: Default reading of the thigh for the representative leg direction
+#: (:func:`skatesim.ski.cases.bruzzo2016_leg_direction`): the thigh's own Table 4 angles.
+LEG_READING = "thigh"
+
+
+def _sports_engineering_leg_direction(knee: str = LEG_READING, n: int = 1101):
     """Roll and pitch of the ankle -> hip line of the Bruzzo et al. (Sports Engineering) case (Tables 3-4,
-    kinematics only).
-
-    The hip is ``L2 A(phi2, theta2, psi2) e_z + L3 A(phi2, theta2, psi3) e_x``
-    from the ankle (the revolute knee of ``ski-leg-inverse``); no dynamics
-    is needed. Returns ``tau`` (phase fraction), roll and pitch (rad).
+    kinematics only; :func:`skatesim.ski.cases.bruzzo2016_leg_direction`). Returns ``tau``, roll, pitch (rad).
     """
-    from .cases import bruzzo2016_inputs
-    from .inverse import InverseParams, segment_directions
+    from .cases import bruzzo2016_leg_direction
 
-    inp = bruzzo2016_inputs("l")
-    p = InverseParams()
-    t = np.linspace(0.0, p.duration, n)
-    lower = np.column_stack([np.asarray(f(t), float) for f in inp.lower_leg])
-    psi3 = np.asarray(inp.upper_leg[2](t), float)
-    shank, thigh = segment_directions(lower, psi3)
-    d = p.lower_leg_length * shank + p.upper_leg_length * thigh
-    roll = np.arctan2(-d[:, 1], d[:, 2])
-    pitch = np.arcsin(d[:, 0] / np.linalg.norm(d, axis=1))
-    return t / p.duration, roll, pitch
+    return bruzzo2016_leg_direction(knee, n)
 
 
-def representative_profiles(params: ForwardParams, *, rate: float = 1000.0) -> pd.DataFrame:
+def representative_profiles(params: ForwardParams, *, rate: float = 1000.0, knee: str = LEG_READING,
+                            push_scale: float = 1.0, mu: float | None = None,
+                            roll_range: float | None = None) -> pd.DataFrame:
     """The documented representative stride of the bundled Bruzzo et al. 2013 case, sampled.
 
     Bruzzo et al. 2013 drives its model with measured push-off and friction
@@ -469,8 +473,12 @@ def representative_profiles(params: ForwardParams, *, rate: float = 1000.0) -> p
     * leg direction: roll and pitch at constant rates from the touch-down
       to the lift-off posture of the ankle-hip line of the Bruzzo et al.
       (Sports Engineering) case (same group, same technique; Tables 3-4
-      turned into the hip position by the revolute-knee kinematics: roll
-      -11.3 -> 29.0 deg, pitch -6.4 -> 15.0 deg);
+      turned into the hip position, :func:`skatesim.ski.cases.bruzzo2016_leg_direction`).
+      Default ``knee="thigh"``, the thigh's own Table 4 angles: roll
+      1.7 -> 30.7 deg (range 29.0 deg), pitch -5.7 -> 16.2 deg;
+      ``knee="hinge"`` (the former reading, the thigh's roll and heading
+      forced to the shank's): roll -11.3 -> 29.0 deg (40.4 deg), pitch
+      -6.4 -> 15.0 deg;
     * hip height ``H = H0 - 0.05 sin²(pi tau)`` (a dip while gliding, back
       to the start height at lift-off so that strides join continuously),
       ``H0`` such that the leg is at 97 % of its length at lift-off; the leg
@@ -487,6 +495,17 @@ def representative_profiles(params: ForwardParams, *, rate: float = 1000.0) -> p
     params : ForwardParams
     rate : float, default 1000
         Sampling rate, Hz (the papers' 1 kHz).
+    knee : {"thigh", "hinge"}, default "thigh"
+        Reading of the thigh in Tables 3-4 for the leg direction.
+    push_scale : float, default 1
+        Factor on the push-off force (the friction follows it: ``mu`` times
+        the vertical part of the leg force).
+    mu : float, optional
+        Friction coefficient of the friction profile; default :data:`FRICTION_MU`.
+    roll_range : float, optional
+        Lift-off minus touch-down roll, rad; default the reading's. The roll
+        keeps its midpoint; the hip height follows the same rule (97 % of
+        the leg at lift-off, the same dip), and the leg extension with it.
 
     Returns
     -------
@@ -504,11 +523,19 @@ def representative_profiles(params: ForwardParams, *, rate: float = 1000.0) -> p
     T = params.phase_time
     t = np.arange(int(round(T * rate)) + 1) / float(rate)
     tau = t / T
-    _, roll4, pitch4 = _sports_engineering_leg_direction()
+    if not (np.isfinite(push_scale) and push_scale >= 0):
+        raise ParameterError(f"push_scale must be a non-negative number, got {push_scale!r}")
+    mu = FRICTION_MU if mu is None else float(mu)
+    if not (np.isfinite(mu) and mu >= 0):
+        raise ParameterError(f"mu must be a non-negative number, got {mu!r}")
+    _, roll4, pitch4 = _sports_engineering_leg_direction(knee)
     # constant angular rates between the touch-down and lift-off postures of the Bruzzo et al. (Sports
-    # Engineering) case: the simplest profile through the two published postures (its fitted rates near
-    # the window ends are end effects of the Fourier fits, see docs/models/ski-leg-inverse.md)
-    roll = roll4[0] + (roll4[-1] - roll4[0]) * tau
+    # Engineering) case: the simplest profile through the two published postures
+    r0, r1 = float(roll4[0]), float(roll4[-1])
+    if roll_range is not None:
+        mid = 0.5 * (r0 + r1)
+        r0, r1 = mid - 0.5 * float(roll_range), mid + 0.5 * float(roll_range)
+    roll = r0 + (r1 - r0) * tau
     pitch = pitch4[0] + (pitch4[-1] - pitch4[0]) * tau
     uz = np.cos(roll) * np.cos(pitch)
     ha = params.ankle_height
@@ -521,8 +548,8 @@ def representative_profiles(params: ForwardParams, *, rate: float = 1000.0) -> p
     if np.max(ext) > leg + ha:
         raise ParameterError("the representative leg extension exceeds the leg length; lengthen the legs")
     shape = PchipInterpolator(*np.array(PUSH_SHAPE).T)
-    push = params.mass * params.g * shape(tau)
-    fric = FRICTION_MU * push * uz
+    push = push_scale * params.mass * params.g * shape(tau)
+    fric = mu * push * uz
     return pd.DataFrame({"time": t, "roll": roll, "pitch": pitch, "extension": ext, "push_force": push,
                          "friction_force": fric, "hip_height": H})
 
@@ -704,6 +731,14 @@ class ForwardResult(ModelResult):
     inputs : pandas.DataFrame
         The stride's samples and their eq. 19 fits (``{name}_fit``).
     warnings : list of str
+        Includes a line when the snow's normal force is negative (:func:`snow_normal_warning`).
+    steady : dict
+        The asymptote of the per-stride speeds (:func:`steady_speed`): ``travel_velocity_steady`` m/s,
+        ``ratio``, ``uncertainty``, ...
+    snow_normal : dict
+        :func:`snow_normal_check` of the run (N, s).
+    sensitivity : dict or None
+        :func:`forward_sensitivity` when asked for (``sensitivity=True``).
     """
 
     data: pd.DataFrame
@@ -715,6 +750,9 @@ class ForwardResult(ModelResult):
     measured: pd.DataFrame
     inputs: pd.DataFrame
     warnings: list = field(default_factory=list)
+    steady: dict = field(default_factory=dict)
+    snow_normal: dict = field(default_factory=dict)
+    sensitivity: dict | None = None
     #: ``stride`` is a count (the grammar of skatesim.columns does not know it).
     unit_overrides: ClassVar[dict] = {"stride": "-"}
 
@@ -872,6 +910,21 @@ def simulate(inputs: ForwardInputs, params: ForwardParams, *, h: float = 5e-3, f
             inp[f"{name}_fit"] = np.asarray(getattr(inputs, name)(t_s), dtype=float)
     if travel <= 0:
         warnings.append("the skier does not move forward on average")
+    snow = snow_normal_check(table, T)
+    snow_warning = snow_normal_warning(snow, T)
+    if snow_warning:
+        warnings.append(snow_warning)
+    steady = steady_speed([st["mean_com_vx"] for st in strides])
+    steady["per_stride_definition"] = "mean forward COM velocity of each stride (strides[k]['mean_com_vx'])"
+    v_inf = steady["travel_velocity_steady"]
+    if v_inf is not None and abs(v_inf - travel) > 0.01 * max(abs(travel), 1e-9):
+        warnings.append(f"the speed has not settled after {n_strides} strides: the travel velocity {travel:.2f} m/s "
+                        f"(last {n_last} strides) is below the steady speed {v_inf:.2f} ± {steady['uncertainty']:.2g} "
+                        f"m/s the per-stride speeds approach (gain ratio {steady['ratio']:.3f} per stride; "
+                        "travel_velocity_steady)" if v_inf > travel else
+                        f"the speed has not settled after {n_strides} strides: the travel velocity {travel:.2f} m/s "
+                        f"(last {n_last} strides) is above the steady speed {v_inf:.2f} ± {steady['uncertainty']:.2g} "
+                        f"m/s the per-stride speeds approach (ratio {steady['ratio']:.3f}; travel_velocity_steady)")
     settings["first_side"] = first_side
     settings["phase_time"] = T
     diag = {"h": float(h), "method": "RK4", "baumgarte_alpha": alpha, "baumgarte_beta": beta,
@@ -880,7 +933,8 @@ def simulate(inputs: ForwardInputs, params: ForwardParams, *, h: float = 5e-3, f
     return ForwardResult(t=table["time"].to_numpy(), data=table, travel_velocity=travel, strides=strides,
                          masses=masses, settings=settings, energy=energy,
                          residuals={"max_position": max_res["position"], "max_velocity": max_res["velocity"]},
-                         measured=measured, inputs=inp, warnings=warnings, diagnostics=diag,
+                         measured=measured, inputs=inp, warnings=warnings, diagnostics=diag, steady=steady,
+                         snow_normal=snow,
                          success=travel > 0, message="" if travel > 0 else "the skier does not move forward")
 
 
@@ -953,6 +1007,352 @@ def _stride_frame(comp: _Compiled, res, k: int, side: str, T: float, offset) -> 
     return pd.DataFrame(cols)
 
 
+# --------------------------------------------------------------------------- steady speed, snow force
+def steady_speed(v, *, n_fit: int = 10) -> dict:
+    """Asymptote of a per-stride speed sequence: least-squares fit of ``v_k = v_inf - A r^k``.
+
+    The strides of this model approach their steady state geometrically (each
+    stride's gain is a fixed fraction ``r`` of the previous one: the
+    touch-down keeps ``cos 30 deg`` of the glide and friction and drag grow
+    with the speed), so the asymptote is estimated from the last strides
+    rather than read off the last one.
+
+    Method: over the last ``min(n_fit, len(v))`` strides (``k`` their
+    indices), ``v_inf`` and ``A`` are linear for a given ``r``; ``r`` is the
+    minimiser of the residual sum of squares on ``(0, 1)`` (bounded scalar
+    search, then the linear solve). For an exactly geometric sequence this
+    is exact. Uncertainty (1 SD): the least-squares standard error of
+    ``v_inf`` (Jacobian of the three parameters, residual variance) combined
+    with the difference to Aitken's delta-squared of the last three strides
+    (both estimate the same limit; they differ where the ratio drifts).
+
+    Parameters
+    ----------
+    v : array_like, shape (K,)
+        Mean speed of each stride, m/s, in order.
+    n_fit : int, default 10
+        Strides used (the last ones; at least 4 needed).
+
+    Returns
+    -------
+    dict
+        ``travel_velocity_steady`` (m/s, or None), ``ratio`` ``r`` (-),
+        ``amplitude`` ``A`` (m/s, at ``k = 0``), ``uncertainty`` (m/s),
+        ``aitken`` (m/s), ``last_gain`` (m/s, last stride minus the one
+        before), ``strides_used``, ``method``, ``note``.
+    """
+    from scipy.optimize import minimize_scalar
+
+    v = np.asarray(v, dtype=float)
+    out = {"travel_velocity_steady": None, "ratio": None, "amplitude": None, "uncertainty": None,
+           "aitken": None, "last_gain": float(v[-1] - v[-2]) if v.size >= 2 else None,
+           "strides_used": 0,
+           "method": "least-squares fit of v_k = v_inf - A r^k on the last strides (r on (0, 1), then v_inf, A "
+                     "linear); uncertainty: its standard error combined with the difference to Aitken's "
+                     "delta-squared of the last three strides"}
+    n = int(min(max(int(n_fit), 4), v.size))
+    if v.size < 4 or not np.all(np.isfinite(v)):
+        out["note"] = f"{v.size} strides: at least 4 finite per-stride speeds are needed for the asymptote"
+        return out
+    k = np.arange(v.size - n, v.size, dtype=float)
+    y = v[-n:]
+    k0 = k[0]                       # r^(k - k0) keeps the powers of order one
+
+    def solve(r):
+        X = np.column_stack([np.ones(n), -r ** (k - k0)])
+        coef, *_ = np.linalg.lstsq(X, y, rcond=None)
+        return coef, float(np.sum((X @ coef - y) ** 2))
+
+    opt = minimize_scalar(lambda r: solve(r)[1], bounds=(1e-6, 1.0 - 1e-9), method="bounded",
+                          options={"xatol": 1e-12})
+    r = float(opt.x)
+    # the bounded search stops near sqrt(eps) in r; a few Gauss-Newton steps on all three parameters
+    # make an exactly geometric sequence come out to rounding
+    (v_inf, a0), ssr = solve(r)
+    x = np.array([v_inf, a0, r])
+    for _ in range(20):
+        e = k - k0
+        model = x[0] - x[1] * x[2] ** e
+        Jg = np.column_stack([np.ones(n), -x[2] ** e, -x[1] * e * x[2] ** np.maximum(e - 1, 0)])
+        step, *_ = np.linalg.lstsq(Jg, y - model, rcond=None)
+        x_new = x + step
+        if not (0.0 < x_new[2] < 1.0):
+            break
+        ssr_new = float(np.sum((x_new[0] - x_new[1] * x_new[2] ** e - y) ** 2))
+        if ssr_new > ssr:
+            break
+        x, ssr = x_new, ssr_new
+        if np.all(np.abs(step) <= 1e-15 * (1.0 + np.abs(x))):
+            break
+    v_inf, a0, r = (float(c) for c in x)
+    # Jacobian of v_inf - a0 r^(k-k0) in (v_inf, a0, r)
+    J = np.column_stack([np.ones(n), -r ** (k - k0), -a0 * (k - k0) * r ** np.maximum(k - k0 - 1, 0)])
+    dof = max(n - 3, 1)
+    s2 = ssr / dof
+    try:
+        cov = s2 * np.linalg.inv(J.T @ J)
+        se = float(math.sqrt(max(cov[0, 0], 0.0)))
+    except np.linalg.LinAlgError:
+        se = float("inf")
+    d1, d2 = v[-2] - v[-3], v[-1] - v[-2]
+    aitken = float(v[-1] - d2 * d2 / (d2 - d1)) if abs(d2 - d1) > 1e-15 else float(v[-1])
+    unc = float(math.hypot(se, v_inf - aitken))
+    out.update({"travel_velocity_steady": float(v_inf), "ratio": r, "amplitude": float(a0 / r ** k0) if r > 0 else None,
+                "uncertainty": unc, "aitken": aitken, "strides_used": n})
+    if r > 0.98:
+        out["note"] = (f"per-stride gain ratio {r:.3f} is close to 1: the speed is far from its steady state, "
+                       "the asymptote is an uncertain extrapolation (run more strides)")
+    else:
+        out["note"] = (f"the per-stride gain shrinks by a factor {r:.3f} each stride; remaining gain after the "
+                       f"last stride {float(v_inf - v[-1]):+.3f} m/s")
+    return out
+
+
+def snow_normal_check(table: pd.DataFrame, T: float) -> dict:
+    """Where the snow's normal force on the ski is negative (the snow would have to pull the ski down).
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        :func:`simulate`'s table (``time``, ``stride``, ``snow_normal`` N).
+    T : float
+        Stride duration, s.
+
+    Returns
+    -------
+    dict
+        ``mean``, ``min`` (N), ``t_min`` (s of the run), ``phase_min`` (s
+        from its stride's start), ``negative_strides`` (count of strides
+        with a negative value), ``strides``, ``negative_fraction`` (of the
+        simulated time, -), ``negative_windows_last_stride`` (``[t0, t1]`` s from
+        the stride's start of each run of negative values in the last stride).
+    """
+    t = table["time"].to_numpy(dtype=float)
+    N = table["snow_normal"].to_numpy(dtype=float)
+    stride = table["stride"].to_numpy()
+    neg_time, total = 0.0, 0.0
+    neg_strides = 0
+    for s in np.unique(stride):
+        m = stride == s
+        ts, ns = t[m], N[m]
+        total += ts[-1] - ts[0]
+        # time-weighted share below zero (trapezoid of the indicator on the output grid)
+        ind = (ns < 0).astype(float)
+        neg_time += float(np.sum(0.5 * (ind[1:] + ind[:-1]) * np.diff(ts)))
+        neg_strides += int(np.any(ns < 0))
+    from ..gaps import runs
+
+    k = int(np.argmin(N))
+    last = stride == stride[-1]
+    tl, nl = t[last] - t[last][0], N[last]
+    windows = [[float(tl[a]), float(tl[b - 1])] for a, b in runs(nl < 0)]
+    return {"mean": float(np.mean(N)), "min": float(N[k]), "t_min": float(t[k]),
+            "phase_min": float(t[k] - (stride[k] - 1) * T), "negative_strides": neg_strides,
+            "strides": int(np.unique(stride).size),
+            "negative_fraction": float(neg_time / total) if total > 0 else 0.0,
+            "negative_windows_last_stride": windows}
+
+
+def snow_normal_warning(check: dict, T: float) -> str | None:
+    """One line when :func:`snow_normal_check` found a negative snow normal force; None otherwise."""
+    if check["min"] >= 0:
+        return None
+    w = check["negative_windows_last_stride"]
+    where = ("in the last stride over " + ", ".join(f"{a:.3f}-{b:.3f} s" for a, b in w) + f" of its {T:.3f} s"
+             if w else "not in the last stride")
+    return (f"the snow's normal force on the ski is negative (the ski would lift off; the model holds it on the "
+            f"snow) in {check['negative_strides']} of {check['strides']} strides, "
+            f"{100 * check['negative_fraction']:.0f} % of the time, down to {check['min']:.0f} N "
+            f"(at {check['phase_min']:.3f} s of a stride; mean {check['mean']:.0f} N), {where}: the prescribed push "
+            "along the leg and the leg's motion pull the ski up harder than gravity holds it down, so those parts "
+            "of the strides are not physical for a gliding ski")
+
+
+# --------------------------------------------------------------------------- sensitivity
+#: Values of the sensitivity sweep, relative to the defaults (one parameter at a time).
+SENSITIVITY_FACTORS = {"push_scale": (0.8, 1.2), "mu": (0.6, 1.4), "roll_range": (0.8, 1.2)}
+
+
+class _Scaled:
+    """``c * f(t, ...)`` for a prescribed profile (keeps ``f``'s call signature, derivatives too)."""
+
+    def __init__(self, f, c: float):
+        self.f, self.c = f, float(c)
+
+    def __call__(self, t, *args, **kwargs):
+        return self.c * np.asarray(self.f(t, *args, **kwargs), dtype=float)
+
+
+def _effective_mu(samples: pd.DataFrame) -> float:
+    """``sum F_fr / sum F cos(roll) cos(pitch)``: the friction coefficient the samples imply (0 without push)."""
+    nz = samples["push_force"].to_numpy() * np.cos(samples["roll"].to_numpy()) * np.cos(samples["pitch"].to_numpy())
+    den = float(np.sum(nz))
+    return float(np.sum(samples["friction_force"].to_numpy()) / den) if den > 0 else 0.0
+
+
+def _with_roll_range(inputs: ForwardInputs, params: ForwardParams, factor: float) -> ForwardInputs:
+    """The inputs with the roll's excursion about its midpoint scaled by ``factor``, the hip height kept.
+
+    The hip height over the stride (from the samples' roll, pitch and
+    extension with the ankle at ``ankle_height`` above the binding) and the
+    pitch are kept; the leg extension follows from the new roll. The roll
+    and the extension are refitted with eq. 19 (same harmonics).
+    """
+    from .fitting import fit_signal
+
+    s = inputs.samples
+    t = s["time"].to_numpy(dtype=float)
+    roll, pitch, ext = (s[c].to_numpy(dtype=float) for c in ("roll", "pitch", "extension"))
+    ha = params.ankle_height
+
+    def unit(r):
+        return np.column_stack([np.sin(pitch), -np.sin(r) * np.cos(pitch), np.cos(r) * np.cos(pitch)])
+
+    u = unit(roll)
+    # |ankle + d u| = ext with the ankle at (0, 0, ha): d from the quadratic (the hip beyond the ankle)
+    pu = ha * u[:, 2]
+    d = -pu + np.sqrt(pu * pu - ha * ha + ext * ext)
+    H = ha + d * u[:, 2]
+    mid = 0.5 * (roll.min() + roll.max())
+    roll_new = mid + factor * (roll - mid)
+    u2 = unit(roll_new)
+    d2 = (H - ha) / u2[:, 2]
+    ext_new = np.linalg.norm(np.array([0.0, 0.0, ha]) + d2[:, None] * u2, axis=1)
+    n_h = int(inputs.notes.get("n_harmonics", 3))
+    fr, qr = fit_signal(t, roll_new, n_h, name=PROFILE_COLUMNS["roll"], unit="rad")
+    fe, qe = fit_signal(t, ext_new, n_h, name=PROFILE_COLUMNS["extension"], unit="m")
+    samples = s.copy()
+    samples["roll"], samples["extension"] = roll_new, ext_new
+    return dataclasses.replace(inputs, roll=fr, extension=fe, samples=samples,
+                               fits={**inputs.fits, "roll": qr, "extension": qe})
+
+
+def forward_sensitivity(inputs: ForwardInputs, params: ForwardParams, *, reference: ForwardResult | None = None,
+                        strides: int = 6, h: float = 1e-2, factors: dict | None = None) -> dict:
+    """How the travel velocity depends on the inputs Bruzzo et al. 2013 does not print, one at a time.
+
+    Three knobs around the trial's values (:data:`SENSITIVITY_FACTORS`):
+    ``push_scale`` (factor on the push-off force alone, the friction profile
+    kept, so that each row changes one measured input of the paper; with the
+    friction following the load instead, the push's component along the ski,
+    17 N on average for the bundled case, is almost cancelled by the 18 N of
+    friction it adds), ``mu`` (factor on the friction profile, reported as
+    friction / vertical leg force; the
+    trial's value is the ratio of its samples, 0.025 for the bundled case)
+    and ``roll_range`` (lift-off minus touch-down roll of the leg, rad;
+    scaled about its midpoint with the hip height kept and the extension
+    recomputed).
+
+    Cost: 30 strides from rest per value would take minutes. Each value is
+    instead run for ``strides`` strides at step ``h`` from a **warm start**
+    (the first ski gliding at the reference run's steady glide speed), where
+    the approach to the steady state is geometric from the first strides;
+    ``travel_velocity_steady`` is the :func:`steady_speed` asymptote of
+    strides 2..``strides``. ``travel_velocity`` (the analysis' definition:
+    the mean over the last strides of ``params.strides`` strides from rest)
+    is that asymptote times the reference run's ratio ``travel_velocity /
+    travel_velocity_steady`` (0.977 for the bundled case): an approximation
+    that assumes the same relative shortfall after 30 strides.
+
+    Parameters
+    ----------
+    inputs : ForwardInputs
+        With ``samples`` (from :func:`inputs_from` / :func:`fit_profiles`).
+    params : ForwardParams
+    reference : ForwardResult, optional
+        The full run with these inputs (its steady speed, travel velocity
+        and last glide speed); default: simulated here (``params.strides``
+        from rest at ``h``, the slow part).
+    strides : int, default 6
+        Strides per value (at least 5).
+    h : float, default 1e-2
+        RK4 step, s.
+    factors : dict, optional
+        Overrides of :data:`SENSITIVITY_FACTORS` (relative to the trial's values).
+
+    Returns
+    -------
+    dict
+        ``rows``: list of ``{"parameter", "value", "unit", "factor",
+        "travel_velocity", "travel_velocity_steady", "ratio", "uncertainty"}``
+        (m/s; the trial's value once per parameter, sharing one run);
+        ``settings``: strides, ``h``, the warm-start speed, the definitions,
+        the check of the default row against the reference, the seconds it took.
+    """
+    import time as _time
+
+    t_start = _time.perf_counter()
+    factors = {**SENSITIVITY_FACTORS, **(factors or {})}
+    if not isinstance(inputs.samples, pd.DataFrame) or inputs.samples.empty:
+        raise ParameterError("the sensitivity needs the inputs' samples (inputs_from a trial)")
+    n_run = max(int(strides), 5)
+    if reference is None:
+        reference = simulate(inputs, params, h=h, output_every=5)
+    v_ref = reference.steady.get("travel_velocity_steady")
+    if v_ref is None:
+        raise ParameterError("the sensitivity needs a reference run of at least 4 strides (its steady speed)")
+    last = reference.data[reference.data["stride"] == reference.data["stride"].iloc[-1]]
+    v_last = float(reference.strides[-1]["mean_com_vx"])
+    v0 = max(float(last["ski_speed"].iloc[0]) * v_ref / v_last, 0.0) if v_last > 0 else 0.0
+    shortfall = float(reference.travel_velocity) / v_ref
+    p = dataclasses.replace(params, strides=float(n_run), initial_speed=v0)
+    mu0 = _effective_mu(inputs.samples)
+    roll = inputs.samples["roll"].to_numpy(dtype=float)
+    range0 = float(roll.max() - roll.min())
+
+    def run(inp):
+        res = simulate(inp, p, h=h, output_every=5)
+        v = np.array([st["mean_com_vx"] for st in res.strides])[1:]     # the first stride is the warm start's
+        fit = steady_speed(v, n_fit=v.size)
+        vs = fit["travel_velocity_steady"]
+        return (None if vs is None else vs * shortfall), vs, fit
+
+    cache = {}
+
+    def row(name, value, unit, factor, make):
+        key = "default" if factor == 1.0 else (name, factor)
+        if key not in cache:
+            cache[key] = run(make())
+        tv, tvs, fit = cache[key]
+        return {"parameter": name, "value": float(value), "unit": unit, "factor": float(factor),
+                "travel_velocity": tv, "travel_velocity_steady": tvs, "ratio": fit["ratio"],
+                "uncertainty": fit["uncertainty"]}
+
+    def push(f):
+        return lambda: dataclasses.replace(inputs, push_force=_Scaled(inputs.push_force, f))
+
+    def fric(f):
+        return lambda: dataclasses.replace(inputs, friction_force=_Scaled(inputs.friction_force, f))
+
+    def rollr(f):
+        return lambda: _with_roll_range(inputs, params, f)
+
+    rows = []
+    for f in sorted({1.0, *factors["push_scale"]}):
+        rows.append(row("push_scale", f, "-", f, push(f)))
+    for f in sorted({1.0, *factors["mu"]}):
+        rows.append(row("mu", f * mu0, "-", f, fric(f)))
+    for f in sorted({1.0, *factors["roll_range"]}):
+        rows.append(row("roll_range", f * range0, "rad", f, rollr(f)))
+    n_full = int(params.strides)
+    return {"rows": rows, "settings": {
+        "strides": n_run, "h": float(h), "runs": len(cache), "seconds": _time.perf_counter() - t_start,
+        "warm_start_speed": v0, "defaults": {"push_scale": 1.0, "mu": mu0, "roll_range": range0},
+        "reference": {"travel_velocity": float(reference.travel_velocity), "travel_velocity_steady": v_ref,
+                      "strides": len(reference.strides)},
+        "default_row_minus_reference_steady": cache["default"][1] - v_ref if cache["default"][1] is not None
+        else None,
+        "travel_velocity": f"travel_velocity_steady x {shortfall:.4f} (the reference run's travel velocity after "
+                           f"{n_full} strides from rest over its steady speed); an approximation",
+        "travel_velocity_steady": f"asymptote of strides 2-{n_run} from a warm start at {v0:.3f} m/s along the "
+                                  "first ski (skatesim.ski.forward.steady_speed)",
+        "push_scale": "factor on the push-off force alone (the friction profile kept: one input at a time)",
+        "mu": "friction / vertical part of the leg force (the trial's: sum F_fr / sum F cos(roll) cos(pitch))",
+        "roll_range": "lift-off minus touch-down roll of the lower leg, scaled about its midpoint, the hip height "
+                      "kept and the extension recomputed",
+    }}
+
+
 # --------------------------------------------------------------------------- model object
 def compare_travel_velocity(result: ForwardResult, inputs: ForwardInputs) -> Comparison:
     """The model's travel velocity against the trial's measured mean COM velocity (``com_vx`` or ``com_x``)."""
@@ -968,6 +1368,30 @@ def compare_travel_velocity(result: ForwardResult, inputs: ForwardInputs) -> Com
     df.index.name = "variable"
     return Comparison(table=df, objective=v - v_m, objective_name="travel velocity, model - measured (m/s)",
                       details={"travel_velocity": row})
+
+
+def add_forward_summary(summary: dict, result: ForwardResult) -> dict:
+    """The keys of issue 14 added to :func:`skatesim.ski.summary.forward_summary`'s dict (a new dict).
+
+    ``travel_velocity_steady`` (m/s, beside ``travel_velocity``) and
+    ``travel_velocity_steady_fit`` (:func:`steady_speed`), ``snow_normal``
+    (:func:`snow_normal_check`; its warning is already in ``warnings``
+    through ``result.warnings``), and, when computed, ``sensitivity`` (rows)
+    and ``sensitivity_settings`` (:func:`forward_sensitivity`).
+    """
+    out = {}
+    for key, value in summary.items():
+        out[key] = value
+        if key == "travel_velocity":
+            out["travel_velocity_steady"] = result.steady.get("travel_velocity_steady")
+            out["travel_velocity_steady_uncertainty"] = result.steady.get("uncertainty")
+    out.setdefault("travel_velocity_steady", result.steady.get("travel_velocity_steady"))
+    out["travel_velocity_steady_fit"] = dict(result.steady)
+    out["snow_normal"] = dict(result.snow_normal)
+    if result.sensitivity is not None:
+        out["sensitivity"] = result.sensitivity["rows"]
+        out["sensitivity_settings"] = result.sensitivity["settings"]
+    return out
 
 
 class SkiLegForward(ModelBase):
@@ -986,9 +1410,15 @@ class SkiLegForward(ModelBase):
         return inputs_from(trial, n_harmonics=n_harmonics, side=side)
 
     def simulate(self, inputs, params, *, h: float = 5e-3, first_side: str | None = None, output_every: int = 2,
-                 last_strides: int = 10) -> ForwardResult:
-        return simulate(inputs, params, h=h, first_side=first_side, output_every=output_every,
-                        last_strides=last_strides)
+                 last_strides: int = 10, sensitivity: bool = False, sensitivity_strides: int = 6) -> ForwardResult:
+        """:func:`simulate`; with ``sensitivity=True`` also :func:`forward_sensitivity` (7 warm-started runs
+        of ``sensitivity_strides`` strides at h = 10 ms) in ``result.sensitivity``."""
+        res = simulate(inputs, params, h=h, first_side=first_side, output_every=output_every,
+                       last_strides=last_strides)
+        if sensitivity:
+            res = dataclasses.replace(res, sensitivity=forward_sensitivity(inputs, params, reference=res,
+                                                                           strides=sensitivity_strides))
+        return res
 
     def compare(self, result, inputs) -> Comparison:
         return compare_travel_velocity(result, inputs)
@@ -999,7 +1429,8 @@ class SkiLegForward(ModelBase):
 
     def summarize(self, trial, inputs, params, provenance, result, comparison, settings) -> dict:
         from .summary import forward_summary
-        return forward_summary(trial, inputs, params, provenance, result, comparison, settings)
+        base = forward_summary(trial, inputs, params, provenance, result, comparison, settings)
+        return add_forward_summary(base, result)
 
 
 #: The ``ski-leg-forward`` model (registered in :data:`skatesim.models.MODELS`).
