@@ -67,6 +67,13 @@ class SwitchSchedule:
         Time span of the trial, s.
     method : str
         How the switches were found (e.g. ``"contact (lift-off)"``).
+    uncertainty : ndarray, shape (S,), optional
+        Standard deviation of each switch instant, s, when it was estimated
+        to a fraction of a sample (:mod:`skatesim.kinematics.switch_refine`);
+        NaN where unknown. ``None`` (default) for per-sample rules.
+    refinement : str, default "none"
+        ``"kink"`` when the instants were moved to the kink of the measured
+        positions after `method` found them (`method` itself is unchanged).
 
     Examples
     --------
@@ -82,6 +89,8 @@ class SwitchSchedule:
     t_start: float
     t_end: float
     method: str
+    uncertainty: np.ndarray | None = None
+    refinement: str = "none"
 
     def __post_init__(self) -> None:
         times = np.array(self.times, dtype=float).reshape(-1)
@@ -105,11 +114,20 @@ class SwitchSchedule:
                     f"SwitchSchedule: switch times {times[0]:g}..{times[-1]:g} s outside the trial span {t0:g}..{t1:g} s"
                 )
         times.setflags(write=False)
+        if self.uncertainty is not None:
+            unc = np.array(self.uncertainty, dtype=float).reshape(-1)
+            if unc.size != times.size:
+                raise SkatesimError(
+                    f"SwitchSchedule: {times.size} switch times need {times.size} uncertainties, got {unc.size}"
+                )
+            unc.setflags(write=False)
+            object.__setattr__(self, "uncertainty", unc)
         object.__setattr__(self, "times", times)
         object.__setattr__(self, "sides", sides)
         object.__setattr__(self, "t_start", t0)
         object.__setattr__(self, "t_end", t1)
         object.__setattr__(self, "method", str(self.method))
+        object.__setattr__(self, "refinement", str(self.refinement))
 
     @property
     def n_switches(self) -> int:
@@ -145,9 +163,11 @@ class SwitchSchedule:
         return [(float(b[i]), float(b[i + 1]), s) for i, s in enumerate(self.sides)]
 
     def __repr__(self) -> str:
+        refined = "" if self.refinement == "none" else f", refinement={self.refinement!r}"
         return (
             f"SwitchSchedule({self.n_switches} switches {np.round(self.times, 3).tolist()}, "
-            f"sides={''.join(self.sides)}, span={self.t_start:g}..{self.t_end:g} s, method={self.method!r})"
+            f"sides={''.join(self.sides)}, span={self.t_start:g}..{self.t_end:g} s, method={self.method!r}"
+            f"{refined})"
         )
 
 
@@ -595,7 +615,8 @@ _REQUIRED = {
 }
 
 
-def detect_switches(trial, method: str = "auto", *, min_switches: int = 2, **options) -> SwitchSchedule:
+def detect_switches(trial, method: str = "auto", *, min_switches: int = 2, refine: str = "none",
+                    **options) -> SwitchSchedule:
     """Switch schedule of a trial.
 
     Parameters
@@ -613,6 +634,14 @@ def detect_switches(trial, method: str = "auto", *, min_switches: int = 2, **opt
     min_switches : int, default 2
         Fewer switches raise :class:`TrialTooShortError` (the models need at
         least one complete stroke between two switches).
+    refine : {"none", "kink"}, default "none"
+        ``"kink"``: move every switch to the common kink of the trial's
+        horizontal positions, to a fraction of a sample
+        (:func:`skatesim.kinematics.switch_refine.refine_schedule`; a uniform
+        prior on the sample interval the contact flags bracket, or a
+        Gaussian prior of SD ``dt/sqrt(12)`` around a force or kinematic
+        estimate); the schedule then carries ``uncertainty`` and
+        ``refinement="kink"``.
     **options
         Passed to the underlying function (e.g. ``threshold=0.3`` for
         ``"force-drop"``, ``min_stroke=0.4`` for ``"kinematic"``).
@@ -666,6 +695,16 @@ def detect_switches(trial, method: str = "auto", *, min_switches: int = 2, **opt
             np.abs(np.asarray(trial["skate_r_y"], dtype=float) - body),
             **options,
         )
+    if refine not in ("none", "kink"):
+        raise SkatesimError(f"unknown switch refinement {refine!r}; choose 'none' or 'kink'")
+    if refine == "kink":
+        from .switch_refine import refine_schedule
+        if method.startswith("contact"):
+            # The flags bracket the switch between two samples: a uniform prior on that interval.
+            sched = refine_schedule(trial, sched, search=0.5)
+        else:
+            # No bracket: trust the first estimate to the per-sample resolution, dt/sqrt(12).
+            sched = refine_schedule(trial, sched, search=2.0, prior_sd=1 / np.sqrt(12.0))
     if sched.n_switches < min_switches:
         raise TrialTooShortError(
             f"trial {name!r}: the model needs at least {min_switches} skate switches; found "

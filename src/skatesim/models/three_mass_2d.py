@@ -286,18 +286,49 @@ def _merge_tiny_edges(schedule: SwitchSchedule, t: np.ndarray) -> SwitchSchedule
     accuracy than a heading guessed from two or three samples.
     """
     times, sides = list(schedule.times), list(schedule.sides)
+    unc = None if schedule.uncertainty is None else list(schedule.uncertainty)
     if len(times) > 2 and np.count_nonzero(t < times[0]) < MIN_EDGE_SAMPLES:
         times, sides = times[1:], sides[1:]
+        unc = None if unc is None else unc[1:]
     if len(times) > 2 and np.count_nonzero(t >= times[-1]) < MIN_EDGE_SAMPLES:
         times, sides = times[:-1], sides[:-1]
+        unc = None if unc is None else unc[:-1]
     if len(times) == schedule.n_switches:
         return schedule
     return SwitchSchedule(np.array(times), tuple(sides), schedule.t_start, schedule.t_end,
-                          schedule.method + f" (edge segments under {MIN_EDGE_SAMPLES} samples merged)")
+                          schedule.method + f" (edge segments under {MIN_EDGE_SAMPLES} samples merged)",
+                          uncertainty=unc, refinement=schedule.refinement)
+
+
+def _heading_at_switch_samples(t, heading, breaks, fx, fy, steer_fit, *, min_window):
+    """Refit the steer piece of a segment that ends exactly on a sample.
+
+    A sample lying on a switch belongs to both neighbouring fit windows, but
+    the piecewise velocity there is the NEW segment's (after the velocity
+    jump), whose direction is not the old skate's blade. Left in, that one
+    sample bends the end of the old skate's steer fit, which shows as a
+    speed error of several cm/s per such switch; the old segment's piece is
+    refitted with the heading of its own velocity piece at that sample.
+    """
+    pieces = list(steer_fit.pieces)
+    changed = False
+    for k in range(len(breaks) - 2):
+        b = breaks[k + 1]
+        i = int(np.searchsorted(t, b))
+        if i < t.size and abs(t[i] - b) <= 1e-9 * max(1.0, abs(b)):
+            y = heading.copy()
+            own = float(np.arctan2(fy.pieces[k](t[i:i + 1], 1)[0], fx.pieces[k](t[i:i + 1], 1)[0]))
+            # Same branch as the unwrapped heading before it.
+            ref = heading[i - 1] if i > 0 else heading[i]
+            y[i] = own + 2 * np.pi * np.round((ref - own) / (2 * np.pi))
+            refit = fit_polynomial_piecewise(t, y, breaks, degrees=range(1, 5), min_window=min_window)
+            pieces[k] = refit.pieces[k]
+            changed = True
+    return PiecewiseSeries(steer_fit.breaks, tuple(pieces)) if changed else steer_fit
 
 
 def inputs_from(trial, *, switching: str = "auto", margin: float = 0.25, period="pair",
-                n_harmonics="auto") -> ThreeMassInputs:
+                n_harmonics="auto", refine_switches: str = "kink") -> ThreeMassInputs:
     """Pre-process a trial into model inputs (section 4.1 and appendix 8.7).
 
     Steps: find the active skate per segment (``switching``, see
@@ -320,6 +351,12 @@ def inputs_from(trial, *, switching: str = "auto", margin: float = 0.25, period=
         ``skate_*_lean``, ``skate_*_contact``, ``skate_*_normal``.
     switching : str
         Switch method for :func:`detect_switches`.
+    refine_switches : {"kink", "none"}, default "kink"
+        ``"kink"``: every switch instant is then estimated to a fraction of
+        a sample from the common kink of the measured horizontal positions
+        (:mod:`skatesim.kinematics.switch_refine`), with its uncertainty in
+        ``schedule.uncertainty``; ``"none"``: the per-sample rule of the
+        switch method (half a sample resolution).
     margin : float
         Fit-window extension on each side, fraction of the stroke.
     period : "pair", "window", "piece" or float
@@ -343,7 +380,7 @@ def inputs_from(trial, *, switching: str = "auto", margin: float = 0.25, period=
     trial.require(*REQUIRED_SIGNALS, model=NAME)
     t = np.asarray(trial.time, float)
     check_forward_speed(t, trial["body_x"], trial["body_y"], what=f"model {NAME!r} on {trial.name!r}")
-    detected = detect_switches(trial, switching)
+    detected = detect_switches(trial, switching, refine=refine_switches)
     schedule = _merge_tiny_edges(detected, t)
     breaks = schedule.breaks
     T_pair = stroke_pair_period(schedule)
@@ -386,6 +423,8 @@ def inputs_from(trial, *, switching: str = "auto", margin: float = 0.25, period=
             heading = steer_from_velocity(fx(t, 1), fy(t, 1))
             steer_fit = fit_polynomial_piecewise(t, heading, breaks, degrees=range(1, 5),
                                                  min_window=min_absolute_window)
+            steer_fit = _heading_at_switch_samples(t, heading, breaks, fx, fy, steer_fit,
+                                                   min_window=min_absolute_window)
             steer_source[side] = "direction of the fitted skate velocity (eq. 31), per-stroke polynomial"
         legs[side] = RelativeJets(side, rel_x, rel_y, body_fit["x"], body_fit["y"], steer_fit)
         # Raw samples of u, v, steer for the figures (steer from the fits).
@@ -426,7 +465,8 @@ def inputs_from(trial, *, switching: str = "auto", margin: float = 0.25, period=
                          "r_min": float(min(p.r for p in series.pieces))}
     notes = {"steer_source": steer_source, "margin": margin, "period": period,
              "period_s": float(T_fit) if not isinstance(T_fit, str) else T_fit, "stroke_pair_period": T_pair,
-             "n_harmonics": n_harmonics, "switching": schedule.method, "fit_quality": quality}
+             "n_harmonics": n_harmonics, "switching": schedule.method, "refine_switches": schedule.refinement,
+             "fit_quality": quality}
     return ThreeMassInputs(time=t, schedule=schedule, legs=legs, initial_state=x0,
                            lean=lean, measured=measured, samples=samples, notes=notes)
 
@@ -804,6 +844,35 @@ def _strokes(inputs: ThreeMassInputs, cols: dict, states: np.ndarray) -> list:
 
 
 # --------------------------------------------------------------------------- the model object
+def switching_summary(schedule: SwitchSchedule, time) -> dict:
+    """The ``switching`` block of the summary: method, instants, sides and their uncertainty.
+
+    ``uncertainty_s`` / ``uncertainty_samples`` (per switch, 1 SD, s and
+    sample intervals; None where unknown) and their largest values come from
+    the kink refinement (:mod:`skatesim.kinematics.switch_refine`); without
+    it a per-sample rule is only known to within one sample interval, so the
+    uncertainty is given as that of a uniform error over one interval,
+    ``dt / sqrt(12)``, with ``uncertainty_source`` saying which applies.
+    """
+    t = np.asarray(time, float)
+    dt = float(np.median(np.diff(t))) if t.size > 1 else float("nan")
+    out = {"method": schedule.method, "refinement": schedule.refinement, "times": schedule.times.tolist(),
+           "sides": list(schedule.sides)}
+    if schedule.uncertainty is not None:
+        unc = np.asarray(schedule.uncertainty, float)
+        source = "kink of the measured positions (skatesim.kinematics.switch_refine), 1 SD"
+    else:
+        unc = np.full(schedule.n_switches, dt / np.sqrt(12.0))
+        source = "per-sample rule: uniform over one sample interval, dt/sqrt(12)"
+    finite = unc[np.isfinite(unc)]
+    out["uncertainty_s"] = [float(u) if np.isfinite(u) else None for u in unc]
+    out["uncertainty_samples"] = [float(u / dt) if np.isfinite(u) else None for u in unc]
+    out["uncertainty_max_s"] = float(finite.max()) if finite.size else None
+    out["uncertainty_max_samples"] = float(finite.max() / dt) if finite.size else None
+    out["uncertainty_source"] = source
+    return out
+
+
 def metrics_frame(errors: dict) -> pd.DataFrame:
     """:func:`skatesim.comparison.error_measures` as a DataFrame by variable (E, R, RMSE, ..., unit)."""
     rows = {v: {k: m.get(k) for k in ("unit", "E", "E_normalised", "R", "RMSE", "mean_error", "sd_error",
@@ -833,9 +902,9 @@ class SpeedSkatingModel(ModelBase):
 
     # The contract -------------------------------------------------------
     def inputs_from(self, trial, *, switching: str = "auto", n_harmonics="auto", margin: float = 0.25,
-                    period="pair"):
+                    period="pair", refine_switches: str = "kink"):
         return self._m.inputs_from(trial, switching=switching, n_harmonics=n_harmonics, margin=margin,
-                                   period=period)
+                                   period=period, refine_switches=refine_switches)
 
     def initial_state(self, inputs, params, *, substeps: int = 1):
         return initial_state(inputs, params, substeps=substeps)
@@ -884,14 +953,14 @@ class SpeedSkatingModel(ModelBase):
         errors = comparison.details
         return {
             "settings": {"switching": settings.get("switching", "auto"),
+                         "refine_switches": inputs.notes.get("refine_switches", "none"),
                          "n_harmonics": settings.get("n_harmonics", "auto"),
                          "substeps": settings.get("substeps", 1),
                          "period": inputs.notes.get("period"), "period_s": inputs.notes.get("period_s"),
                          "margin": inputs.notes.get("margin"), "steer_source": inputs.notes.get("steer_source"),
                          "initial_state": "speed along the first blade fitted to the first stroke "
                                           "(skatesim.models.three_mass_2d.initial_state)"},
-            "switching": {"method": inputs.schedule.method, "times": inputs.schedule.times.tolist(),
-                          "sides": list(inputs.schedule.sides)},
+            "switching": switching_summary(inputs.schedule, inputs.time),
             "mean_speed": float((x[-1] - x[0]) / duration),
             "mean_speed_kmh": float((x[-1] - x[0]) / duration) * 3.6,
             "mean_speed_measured": float((inputs.measured["body_x"][-1] - inputs.measured["body_x"][0]) / duration),

@@ -99,7 +99,8 @@ def from_paper_frame(X, Y):
     return np.asarray(Y, float), -np.asarray(X, float)
 
 
-def inputs_from(trial, *, switching: str = "auto", margin: float = 0.25, period="pair", n_harmonics="auto"):
+def inputs_from(trial, *, switching: str = "auto", margin: float = 0.25, period="pair", n_harmonics="auto",
+                refine_switches: str = "kink"):
     """Pre-process a 3D trial: the planar inputs plus the body height.
 
     ``switching="auto"`` uses van der Kruk et al.'s rule, the moment the measured
@@ -107,7 +108,10 @@ def inputs_from(trial, *, switching: str = "auto", margin: float = 0.25, period=
     contact flags; else kinematics. The body height ``body_z`` is fitted with
     eq. 16 like the leg extensions (smooth across switches); the skate on the
     ice is at z = 0, so ``w = body_z`` there (skate heights, when given, are
-    only reported).
+    only reported). ``refine_switches`` as in
+    :func:`skatesim.models.three_mass_2d.inputs_from` (this model is about
+    seven times more sensitive to a misplaced switch: half the mass moves
+    to the new skate).
     """
     trial.require(*REQUIRED_SIGNALS, model=NAME)
     if switching == "auto":
@@ -117,7 +121,8 @@ def inputs_from(trial, *, switching: str = "auto", margin: float = 0.25, period=
             switching = "contact"
         else:
             switching = "kinematic"
-    base = tm.inputs_from(trial, switching=switching, margin=margin, period=period, n_harmonics=n_harmonics)
+    base = tm.inputs_from(trial, switching=switching, margin=margin, period=period, n_harmonics=n_harmonics,
+                          refine_switches=refine_switches)
     t = base.time
     T_pair = base.notes["stroke_pair_period"]
     z = fit_across_switches(t, trial["body_z"], base.schedule.breaks, period=T_pair, min_window=T_pair,

@@ -245,6 +245,9 @@ def _section_overview(summary) -> str:
         times = sw.get("times")
         if times:
             rows.append(("switch times [s]", _fmt(list(times), 4)))
+        if sw.get("refinement") == "kink" and sw.get("uncertainty_max_samples") is not None:
+            rows.append(("switch-time uncertainty, largest (1 SD) [sample]",
+                         f"{sw['uncertainty_max_samples']:.2f} (refined to the kink of the measured positions)"))
     diag = summary.get("diagnostics")
     if isinstance(diag, Mapping):
         labels = {"constraint_residual_max": "max no-slip residual after projection [m/s]",

@@ -18,6 +18,9 @@ def format_speed_skating_summary(summary: dict) -> str:
                      f"({fit['wall_time_s']:.1f} s for the fit itself, {len(fit['starts'])} starts); {fit['message']}")
     sw = summary["switching"]
     lines.append(f"skate switches: {len(sw['times'])} by {sw['method']}")
+    if sw.get("refinement") == "kink" and sw.get("uncertainty_max_samples") is not None:
+        lines.append(f"  each instant refined to the kink of the measured positions, to a fraction of a sample "
+                     f"(largest uncertainty {sw['uncertainty_max_samples']:.2f} sample, 1 SD)")
     lines.append(f"mean speed: {summary['mean_speed']:.3f} m/s ({summary['mean_speed_kmh']:.1f} km/h) simulated, "
                  f"{summary['mean_speed_measured']:.3f} m/s measured")
     m = summary["metrics"]
