@@ -81,6 +81,9 @@ def build_parser() -> argparse.ArgumentParser:
                             "equal-force", "kinematic"],
                    help="how the active skate is found (default auto: contact flags, else force drop, "
                         "else kinematics)")
+    a.add_argument("--refine-switches", choices=("kink", "none"), default=None, dest="refine_switches",
+                   help="speed skating: refine each switch instant to the kink of the measured positions, to a "
+                        "fraction of a sample (kink, default), or keep the rule's sample-level instant (none)")
     a.add_argument("--n-harmonics", type=_harmonics, default=None, dest="n_harmonics",
                    help="harmonics of the input fits: speed skating eq. 16, a number (paper: 5) or auto (default); "
                         "ski models, the free-w Fourier fits (default 3)")
@@ -105,8 +108,19 @@ def build_parser() -> argparse.ArgumentParser:
 
     ski = a.add_argument_group("ski-leg-inverse / ski-leg-forward (Bruzzo et al.)")
     ski.add_argument("--measured", type=Path, metavar="CSV",
-                     help="ski-leg-inverse: measured binding forces to compare (CSV with time in s and any of "
-                          "force_resultant, force_propulsive, force_lateral, force_vertical in N)")
+                     help="ski-leg-inverse only: measured binding forces to compare (CSV, ';' or tab; a time "
+                          "column in s or ms and any of force_resultant, force_propulsive, force_lateral, "
+                          "force_vertical in N or kN, units detected and stated; aligned in time to the model's "
+                          "resultant, the offset reported)")
+    ski.add_argument("--knee", choices=("ball", "hinge"), default=None,
+                     help="ski-leg-inverse: ball (default where the trial gives the thigh's own angles: the thigh "
+                          "follows them) or hinge (revolute knee: the thigh takes the shank's roll and heading)")
+    ski.add_argument("--precision-band", type=int, default=None, metavar="N",
+                     help="ski-leg-inverse, paper case: N draws of the tables' coefficients within their printed "
+                          "precision, shown as a band on the force curve and every feature (about 1 s each)")
+    ski.add_argument("--sensitivity", action="store_true", default=None,
+                     help="ski-leg-forward: also show how the travel velocity depends on the inputs the paper "
+                          "did not print (push scale, mu, leg-roll range; about 7 short runs)")
     grf = a.add_argument_group("point-mass-grf (Zhu et al.: forces from markerless keypoints)")
     grf.add_argument("--optimize", action="store_true", default=None,
                      help="also run the genetic algorithm (Table 6) and report the optimised forces")
@@ -353,7 +367,9 @@ def _model_options(args) -> dict:
     """The model options given on the command line (None = not given: the model's default applies)."""
     opts = {"switching": args.switching, "n_harmonics": args.n_harmonics, "substeps": args.substeps,
             "span": args.span, "segments": args.segments, "ds_min": args.ds_min, "ds_max": args.ds_max,
-            "optimize": args.optimize, "workers": args.workers}
+            "optimize": args.optimize, "workers": args.workers, "sensitivity": args.sensitivity,
+            "refine_switches": args.refine_switches,
+            "knee": args.knee, "precision_band": args.precision_band}
     opts = {k: v for k, v in opts.items() if v is not None}
     ga = {k: getattr(args, a) for k, a in (("nind", "population"), ("subpop", "subpopulations"),
                                            ("maxgen", "generations"), ("seed", "seed"))
@@ -379,8 +395,11 @@ def _cmd_analyze(args) -> int:
     # Read and check every trial first, so a bad file stops the run before any output.
     trials = [_read_any(p, args, overrides, fill=False) for p in paths]
     if args.measured is not None:
-        from .ski.inverse import with_measured_forces
-        trials = [with_measured_forces(t, _read_measured(args.measured)) for t in trials]
+        from .ski.measured import check_model, with_measured_forces
+        check_model([m.strip() for m in (args.model or trials[0].metadata.get("model") or "three-mass-2d")
+                     .split(",") if m.strip()])
+        table = _read_measured(args.measured)   # read once, checked against every trial
+        trials = [with_measured_forces(t, table, where=f"measured-force file {args.measured}") for t in trials]
     names = [t.name for t in trials]
     if len(set(names)) != len(names):
         raise SkatesimError(f"trial names repeat ({', '.join(names)}); give files with different names")
@@ -427,13 +446,9 @@ def _cmd_analyze(args) -> int:
 
 
 def _read_measured(path):
-    import pandas as pd
-    if not path.is_file():
-        raise SkatesimError(f"{path}: measured-force file not found")
-    try:
-        return pd.read_csv(path)
-    except (ValueError, pd.errors.ParserError) as exc:
-        raise SkatesimError(f"{path}: not a readable CSV ({exc})") from None
+    """The --measured table (any encoding, delimiter, decimal comma: skatesim.ski.measured.read_measured)."""
+    from .ski.measured import read_measured
+    return read_measured(path)
 
 
 def _cmd_models(args) -> int:
