@@ -234,3 +234,31 @@ def test_switch_exactly_on_a_sample_does_not_bend_the_steer(steady_2d, monkeypat
     assert sched.times.tolist() == true_sw.tolist()
     # The steer-from-velocity floor of this trial (about 5 mm, 2 mm/s; docs/models/three-mass-2d.md).
     assert path < 0.007 and speed < 0.003
+
+
+def test_three_mass_targets_without_steer_columns(steady_2d):
+    """No steer column: the steer of each segment is the tangent of its own fitted skate path
+    (no lateral slip) when the positions carry no noise for the heading smoothing to remove. The
+    quartic smoothing alone bent the heading by up to 0.3 mrad per stroke: 4.9 mm, 2.0 mm/s."""
+    trial, truth = _trial(steady_2d, P2, 0.0, n_strokes=6)
+    assert "skate_l_steer" not in trial
+    path, speed, sched, true_sw = _errors(tm, P2, trial, truth, "kink")
+    assert sched.n_switches == true_sw.size == 7
+    assert path < 0.005 and speed < 0.001
+    # The active skate's steer is its blade heading: compare with the generator's steer.
+    with_steer, _ = _trial(steady_2d, P2, 0.0, n_strokes=6, include_steer=True)
+    inputs = tm.inputs_from(trial)
+    t, idx = trial.time, np.searchsorted(inputs.schedule.times, trial.time, side="right")
+    for k, side in enumerate(inputs.schedule.sides):
+        sel = idx == k
+        est = inputs.legs[side].steer_jets(k, t[sel])[0]
+        assert np.max(np.abs(est - np.asarray(with_steer[f"skate_{side}_steer"])[sel])) < 2e-5
+
+
+def test_noisy_positions_keep_the_smoothed_heading_on_the_ice(steady_2d):
+    """With 5 mm position noise the tangent of the fitted path would carry the noise into the
+    steer rate; every skate on the ice keeps the smoothed heading."""
+    trial, _ = _trial(steady_2d, P2, 0.0, n_strokes=6, noise=Noise(position=0.005), seed=1)
+    inputs = tm.inputs_from(trial)
+    for k, side in enumerate(inputs.schedule.sides):
+        assert not inputs.legs[side].tangent[k]

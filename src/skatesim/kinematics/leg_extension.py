@@ -183,21 +183,41 @@ class RelativeJets:
         Body positions, m (for the skate velocity).
     steer : PiecewiseSeries or None
         Fitted steer angle, rad; None to use the velocity direction.
+    skate_path : tuple of PiecewiseSeries or None
+        Fitted absolute skate position (x, y), m, one piece per segment. On
+        the pieces chosen by ``tangent`` the steer is the direction of this
+        path's velocity, analytically (eq. 31 with its derivatives,
+        :func:`steer_jets_from_velocity`): each segment uses the tangent of
+        its own fitted path, up to and including a sample on a switch.
+    tangent : sequence of bool or None
+        Per piece, True to take the steer from ``skate_path`` instead of
+        ``steer``. Default: every piece when ``steer`` is None and
+        ``skate_path`` is given, none otherwise.
     """
 
-    def __init__(self, side, rel_x, rel_y, body_x, body_y, steer=None):
+    def __init__(self, side, rel_x, rel_y, body_x, body_y, steer=None, skate_path=None, tangent=None):
         self.side = side
         self.sign = side_sign(side)
         self.rel = (rel_x, rel_y)
         self.body = (body_x, body_y)
         self.steer = steer
+        self.skate_path = skate_path
+        if tangent is None:
+            n = len(rel_x.pieces)
+            tangent = [skate_path is not None and steer is None] * n
+        if any(tangent) and skate_path is None:
+            raise ValueError("RelativeJets: tangent pieces need skate_path")
+        self.tangent = tuple(bool(x) for x in tangent)
 
     def steer_jets(self, piece: int, times) -> np.ndarray:
         """(3, n) steer angle and derivatives, rad."""
         times = np.asarray(times, float)
-        if self.steer is not None:
+        if self.steer is not None and not self.tangent[piece]:
             s = self.steer.pieces[piece]
             return np.array([s(times, d) for d in range(3)])
+        if self.tangent[piece]:
+            vel = np.array([[self.skate_path[c].pieces[piece](times, d) for c in range(2)] for d in (1, 2, 3)])
+            return steer_jets_from_velocity(vel)
         vel = np.array([[self.body[c].pieces[piece](times, d) + self.rel[c].pieces[piece](times, d)
                          for c in range(2)] for d in (1, 2, 3)])
         return steer_jets_from_velocity(vel)

@@ -327,6 +327,48 @@ def _heading_at_switch_samples(t, heading, breaks, fx, fy, steer_fit, *, min_win
     return PiecewiseSeries(steer_fit.breaks, tuple(pieces)) if changed else steer_fit
 
 
+def _heading_beyond_noise(t, heading, steer_fit, fx, fy):
+    """Per segment: does the smoothed heading leave out more than noise?
+
+    The low-degree smoothing of the heading (degrees 1..4) is there to keep
+    position noise out of the steer rate. It also bends a heading with more
+    structure than a quartic by up to 0.3 mrad in a 0.75 s stroke, which
+    costs 2 mm/s of forward speed over six strokes. When the positions
+    leave no noise to smooth, that bias is all the smoothing adds, and the
+    tangent of the segment's own fitted skate path (the blade direction of a
+    skate that does not slip) is used instead.
+
+    The test: the heading scatter that the position-fit residual ``sigma``
+    explains is about ``sigma / (|v| dt sqrt(n))`` rad (velocity noise of a
+    fit over n samples, as an angle at speed |v|); a smoothing residual
+    several times larger is structure, not noise.
+
+    Returns
+    -------
+    list of bool
+        One per piece of ``steer_fit``; True: use the path tangent.
+    """
+    dt = float(np.median(np.diff(t)))
+    out = []
+    for k, piece in enumerate(steer_fit.pieces):
+        w0, w1 = piece.window
+        sel = (t >= w0) & (t <= w1)
+        n = int(np.count_nonzero(sel))
+        px, py = fx.pieces[k], fy.pieces[k]
+        if n < 10:
+            out.append(False)
+            continue
+        ts = t[sel]
+        speed = float(np.median(np.hypot(px(ts, 1), py(ts, 1))))
+        sigma = max(px.rms, py.rms)
+        resid = float(np.sqrt(np.mean((heading[sel] - piece(ts)) ** 2)))
+        if not (np.isfinite(resid) and np.isfinite(sigma)) or speed <= 0:
+            out.append(False)
+            continue
+        out.append(resid > 5.0 * sigma / (speed * dt * np.sqrt(n)))
+    return out
+
+
 def inputs_from(trial, *, switching: str = "auto", margin: float = 0.25, period="pair",
                 n_harmonics="auto", refine_switches: str = "kink") -> ThreeMassInputs:
     """Pre-process a trial into model inputs (section 4.1 and appendix 8.7).
@@ -337,7 +379,9 @@ def inputs_from(trial, *, switching: str = "auto", margin: float = 0.25, period=
     windows extended by ``margin`` (fraction of the stroke) and cut back;
     steer angles from the ``skate_*_steer`` columns (eq. 16 fit) if present,
     else from the direction of the skate velocity (eq. 31) of per-segment
-    polynomial fits of the absolute skate positions, smoothed per segment;
+    polynomial fits of the absolute skate positions, smoothed per segment
+    (or, on a segment whose positions leave no noise to smooth, the exact
+    tangent of that segment's fitted skate path, :func:`_heading_beyond_noise`);
     the leg extensions u, v and their derivatives then follow analytically
     from the relative position and the steer (eq. 30 inverted,
     :class:`skatesim.kinematics.leg_extension.RelativeJets`). Absolute body
@@ -425,8 +469,18 @@ def inputs_from(trial, *, switching: str = "auto", margin: float = 0.25, period=
                                                  min_window=min_absolute_window)
             steer_fit = _heading_at_switch_samples(t, heading, breaks, fx, fy, steer_fit,
                                                    min_window=min_absolute_window)
-            steer_source[side] = "direction of the fitted skate velocity (eq. 31), per-stroke polynomial"
-        legs[side] = RelativeJets(side, rel_x, rel_y, body_fit["x"], body_fit["y"], steer_fit)
+            # Where the positions hold no noise to smooth, the tangent of a
+            # skate path fitted with the body's degrees (3..15) replaces the
+            # smoothed heading (see _heading_beyond_noise).
+            px, py = fit_absolute(sx), fit_absolute(sy)
+            tangent = _heading_beyond_noise(t, heading, steer_fit, px, py)
+            legs[side] = RelativeJets(side, rel_x, rel_y, body_fit["x"], body_fit["y"], steer_fit,
+                                      skate_path=(px, py), tangent=tangent)
+            steer_source[side] = ("direction of the fitted skate velocity (eq. 31), per-stroke polynomial"
+                                  + (f"; path tangent on {sum(tangent)} of {len(tangent)} segments"
+                                     if any(tangent) else ""))
+        if side not in legs:
+            legs[side] = RelativeJets(side, rel_x, rel_y, body_fit["x"], body_fit["y"], steer_fit)
         # Raw samples of u, v, steer for the figures (steer from the fits).
         idx = np.searchsorted(schedule.times, t, side="right")
         psi = np.empty_like(t)
