@@ -220,7 +220,8 @@ def test_noisy_positions_still_place_switches_within_a_fraction_of_a_sample(stea
 def test_switch_exactly_on_a_sample_does_not_bend_the_steer(steady_2d, monkeypatch):
     """With the exact instants on samples (no steer column: steer from the skate velocity), the
     result is as good as with the switches between samples. Before the fix, the sample on the
-    switch gave the old skate's steer fit the new segment's velocity direction: 49 mm/s."""
+    switch gave the old skate's steer fit the new segment's velocity direction: 49 mm/s (loose
+    limits here; test_three_mass_targets_without_steer_columns holds the targets)."""
     trial, truth = _trial(steady_2d, P2, 0.0, n_strokes=6)
     true_sw = np.asarray(trial.metadata["truth"]["switch_times"])
     orig = tm.detect_switches
