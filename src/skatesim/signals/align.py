@@ -54,9 +54,11 @@ from skatesim.errors import (
     warn,
 )
 from skatesim.gaps import runs
+from skatesim.parameters import positive_number
 from skatesim.trial import Trial
 
 __all__ = [
+    "parabolic_peak",
     "DEFAULT_ORDER",
     "DEFAULT_CUTOFF_FRACTION",
     "XCORR_CUTOFF_HZ",
@@ -139,13 +141,9 @@ def uniform_time(t0: float, t1: float, rate: float) -> np.ndarray:
 
 
 def _positive(x, what: str) -> float:
-    try:
-        v = float(x)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{what} must be a positive number, got {x!r}") from None
-    if not (np.isfinite(v) and v > 0):
-        raise ParameterError(f"{what} must be a positive number, got {x!r}")
-    return v
+    """`x` as a positive finite float; `what` is ``"name (unit)"`` for the message."""
+    name, _, unit = what.partition(" (")
+    return positive_number(name, x, unit.rstrip(")") or "-", kind="the")
 
 
 def _stretches(time: np.ndarray, values: np.ndarray) -> list[tuple[int, int]]:
@@ -403,6 +401,28 @@ class ClockOffset:
     quality: dict = field(default_factory=dict)
 
 
+def parabolic_peak(x: np.ndarray, y: np.ndarray, j: int) -> tuple[float, float]:
+    """Sub-sample location and height of the maximum ``y[j]`` of a sampled curve on the grid `x`.
+
+    The parabola through ``y[j-1], y[j], y[j+1]`` (evenly spaced `x`) gives the
+    vertex; at the ends, next to a NaN, or without a strict maximum, ``(x[j], y[j])``.
+
+    Examples
+    --------
+    >>> x = np.arange(5.0)
+    >>> [round(v, 9) for v in parabolic_peak(x, -(x - 2.3) ** 2, 2)]
+    [2.3, 0.0]
+    """
+    xj, yj = float(x[j]), float(y[j])
+    if 0 < j < len(x) - 1 and np.all(np.isfinite(y[j - 1:j + 2])):
+        y0, y1, y2 = y[j - 1], y[j], y[j + 1]
+        den = y0 - 2 * y1 + y2
+        if den < 0:
+            delta = 0.5 * (y0 - y2) / den
+            return float(xj + delta * (x[j + 1] - x[j])), float(y1 - 0.25 * (y0 - y2) * delta)
+    return xj, yj
+
+
 def given_offset(seconds: float) -> ClockOffset:
     """A clock offset given by the user (s, added to the force time)."""
     try:
@@ -643,14 +663,7 @@ def offset_from_xcorr(kin_trial: Trial, force_trial: Trial, *, mass: float | Non
     if not np.isfinite(rf).any():  # cannot happen with a finite coarse peak; kept as a guard
         fine, rf = coarse[kbest:kbest + 1], rc[kbest:kbest + 1]
     j = int(np.nanargmax(rf))
-    d, peak = float(fine[j]), float(rf[j])
-    if 0 < j < len(fine) - 1 and np.all(np.isfinite(rf[j - 1:j + 2])):
-        y0, y1, y2 = rf[j - 1], rf[j], rf[j + 1]
-        den = y0 - 2 * y1 + y2
-        if den < 0:
-            delta = 0.5 * (y0 - y2) / den
-            d = float(fine[j] + delta * step)
-            peak = float(y1 - 0.25 * (y0 - y2) * delta)
+    d, peak = parabolic_peak(fine, rf, j)
     at_edge = bool(kbest == 0 or kbest == len(coarse) - 1)
 
     # Best other local peak: at least half a period of the cutoff away from the first.

@@ -46,6 +46,7 @@ import numpy as np
 import pandas as pd
 
 from ..errors import ParameterError, SkatesimError, warn
+from ..signals.align import parabolic_peak
 
 __all__ = ["TIME_NAMES", "FORCE_ALIASES", "read_measured", "with_measured_forces", "time_unit", "force_unit",
            "align_measured", "compare_forces", "check_model", "MAX_KN_PEAK", "MS_SPAN_RATIO"]
@@ -401,14 +402,9 @@ def align_measured(t_model, model, t_meas, meas, *, max_lag: float | None = None
         info["note"] = "no offset gives a correlation; the file's clock is kept"
         return info
     j = int(np.nanargmax(r))
-    d, peak = float(lags[j]), float(r[j])
-    if 0 < j < len(lags) - 1 and np.all(np.isfinite(r[j - 1:j + 2])):
-        y0, y1, y2 = r[j - 1], r[j], r[j + 1]
-        den = y0 - 2 * y1 + y2
-        if den < 0:
-            delta = 0.5 * (y0 - y2) / den
-            d = float(lags[j] + delta * (lags[j + 1] - lags[j]))
-            peak = r_at(d)
+    d, peak = parabolic_peak(lags, r, j)
+    if d != float(lags[j]):
+        peak = r_at(d)  # the correlation at the refined offset itself, not the parabola's vertex
     edge = bool(j == 0 or j == len(lags) - 1)
     if abs(d) < 0.25 * dt_m:
         d, peak = 0.0, r0
